@@ -91,7 +91,7 @@
 //! // (order 1, stored as the first difference of its kernel: [c·dt]).
 //! let lag = PairKernel { input: 0, output: 0, taps: vec![0.2, 0.16, 0.128, 0.1024] };
 //! let integrator = PairKernel { input: 0, output: 1, taps: vec![0.04] };
-//! let spec = EngineSpec { n_inputs: 1, n_outputs: 2, output_order: vec![0, 1], pairs: vec![lag, integrator] };
+//! let spec = EngineSpec { n_inputs: 1, n_outputs: 2, output_order: vec![0, 1], pairs: vec![lag, integrator], tail: None };
 //! let mut engine = Engine::new(&spec)?;
 //! let mut g = [0.0; 2];
 //! for _ in 0..3 {
@@ -131,6 +131,7 @@ pub mod partitioned;
 pub mod plan;
 mod spec;
 pub mod switch;
+pub mod tail;
 
 pub use direct::{DirectForm, Load};
 pub use form::{Choice, Form, StrategyKind};
@@ -140,6 +141,7 @@ pub use partitioned::{Layout, Partitioned, PartitionedForm};
 pub use plan::{plan, CostModel, Plan};
 pub use spec::{EngineSpec, PairKernel, SpecError, MAX_ORDER};
 pub use switch::{EngineState, InputHistory, PartialAnswers, SwitchError};
+pub use tail::{ModalTail, TailError, TailRow};
 
 use switch::integrate;
 

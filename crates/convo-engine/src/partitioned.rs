@@ -232,6 +232,7 @@ impl PartitionedForm {
                     PairKernel { input, output, taps: v[..keep].to_vec() }
                 })
                 .collect(),
+            tail: None,
         };
         let mut head = Kernels::from_valid(&head_spec);
         head.capacity.clone_from(&kernels.capacity);
@@ -438,6 +439,7 @@ impl Partitioned {
             n_outputs: form.kernels.n_outputs(),
             output_order: form.kernels.order.clone(),
             pairs: Vec::new(),
+            tail: None,
         });
         let head = std::mem::replace(&mut form.head, placeholder);
         let levels = form.layout.levels.iter().map(|&l| LevelState::new(l, m)).collect();

@@ -84,6 +84,7 @@ impl CostModel {
                     taps: (0..len).map(|k| 1.0 / (1 + k + j) as f64).collect(),
                 })
                 .collect(),
+            tail: None,
         };
         let mut direct = DirectForm::new(&spec);
         let (f, mut z) = (vec![0.5; m], [0.0]);

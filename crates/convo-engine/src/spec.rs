@@ -13,6 +13,8 @@
 //! to bring the configurations of a library to common orders, which the
 //! `continue` switch needs (see [`crate::switch`]).
 
+use crate::tail::{ModalTail, TailError};
+
 /// The highest integration order an output may have (a triple integrator).
 pub const MAX_ORDER: usize = 3;
 
@@ -42,6 +44,9 @@ pub struct EngineSpec {
     pub output_order: Vec<u8>,
     /// The present pairs; at most one per (output, input).
     pub pairs: Vec<PairKernel>,
+    /// The exact recursion of the slow modes beyond the pairs' FIR heads
+    /// ([`crate::tail`]); `None` for a set held by FIR kernels alone.
+    pub tail: Option<ModalTail>,
 }
 
 /// Why an [`EngineSpec`] (or a family of them) cannot make an engine.
@@ -82,6 +87,8 @@ pub enum SpecError {
          differenced further, not summed back (ask for order {from} or higher)"
     )]
     OrderLowered { output: usize, from: u8, to: u8 },
+    #[error(transparent)]
+    Tail(#[from] TailError),
 }
 
 impl EngineSpec {
@@ -114,6 +121,9 @@ impl EngineSpec {
             if let Some((tap, &value)) = p.taps.iter().enumerate().find(|(_, v)| !v.is_finite()) {
                 return Err(SpecError::NonFiniteTap { index, input, output, tap, value });
             }
+        }
+        if let Some(tail) = &self.tail {
+            tail.validate(self.n_inputs, self.n_outputs, |j, i| seen[i * self.n_inputs + j])?;
         }
         Ok(())
     }

@@ -130,6 +130,7 @@ fn reset_returns_to_trim() {
             convo_engine::PairKernel { input: 0, output: 0, taps: vec![0.5, 0.25, -0.125] },
             convo_engine::PairKernel { input: 1, output: 1, taps: vec![1.0, -0.5] },
         ],
+        tail: None,
     };
     let x: Vec<Vec<f64>> = (0..20).map(|n| vec![(n as f64).sin(), (n as f64 * 0.3).cos()]).collect();
     let mut engine = Engine::new(&spec).unwrap();
@@ -152,6 +153,7 @@ fn advance_without_respond_holds_the_inputs() {
             convo_engine::PairKernel { input: 0, output: 0, taps: vec![0.3, 0.2, 0.1] },
             convo_engine::PairKernel { input: 0, output: 1, taps: vec![0.7, -0.2] },
         ],
+        tail: None,
     };
     // Cycles 0, 1 get 1.0 and 2.0; cycles 2, 3 are skipped (held at 2.0); cycle 4 gets -1.0.
     let x = vec![vec![1.0], vec![2.0], vec![2.0], vec![2.0], vec![-1.0]];

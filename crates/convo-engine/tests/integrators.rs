@@ -12,6 +12,7 @@ fn engine(order: u8, taps: Vec<f64>) -> Engine {
         n_outputs: 1,
         output_order: vec![order],
         pairs: vec![PairKernel { input: 0, output: 0, taps }],
+        tail: None,
     })
     .unwrap()
 }

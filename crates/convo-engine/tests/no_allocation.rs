@@ -67,7 +67,7 @@ fn spec(orders: [u8; 3], scale: f64) -> EngineSpec {
             pairs.push(PairKernel { input: j, output: i, taps });
         }
     }
-    EngineSpec { n_inputs: 3, n_outputs: 3, output_order: orders.to_vec(), pairs }
+    EngineSpec { n_inputs: 3, n_outputs: 3, output_order: orders.to_vec(), pairs, tail: None }
 }
 
 fn input(n: usize) -> [f64; 3] {

@@ -13,6 +13,7 @@ fn good() -> EngineSpec {
         n_outputs: 2,
         output_order: vec![0, 1],
         pairs: vec![pair(0, 0, &[1.0, 0.5]), pair(1, 1, &[0.2])],
+        tail: None,
     }
 }
 

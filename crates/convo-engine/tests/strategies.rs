@@ -165,6 +165,7 @@ fn every_strategy_matches_the_exact_zoh_recursion() {
         n_outputs: 1,
         output_order: vec![0],
         pairs: vec![PairKernel { input: 0, output: 0, taps }],
+        tail: None,
     };
     let u =
         |n: usize| if n < 300 { 1.0 } else { (0.013 * n as f64).sin() + if n % 97 < 5 { 2.0 } else { 0.0 } };
@@ -211,6 +212,7 @@ fn planner_follows_the_cost_model() {
         n_outputs: 2,
         output_order: vec![0, 0],
         pairs: (0..8).map(|c| PairKernel { input: c % 4, output: c / 4, taps: vec![0.5; len] }).collect(),
+        tail: None,
     };
     let short = convo_engine::Kernels::new(&spec(12)).unwrap();
     let plan = convo_engine::plan(&short, &cheap_fft());

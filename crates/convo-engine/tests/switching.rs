@@ -129,6 +129,7 @@ fn spec(orders: Vec<u8>, len: usize) -> EngineSpec {
         n_outputs: p,
         output_order: orders,
         pairs: (0..p).map(|i| PairKernel { input: 0, output: i, taps: vec![0.5; len] }).collect(),
+        tail: None,
     }
 }
 
@@ -239,6 +240,7 @@ fn replay_of_long_kernels_matches_the_flown_state() {
             PairKernel { input: 0, output: 1, taps: kernel(3.0) },
             PairKernel { input: 1, output: 1, taps: kernel(0.5) },
         ],
+        tail: None,
     };
     let kernels = Kernels::new(&spec).unwrap();
     let mut engine = Engine::from_kernels(kernels.clone());

@@ -67,6 +67,7 @@ fn lag_set() -> SignatureSet {
             Signature { input: 1, output: 0, taps: kernel(0.1) },
         ],
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

@@ -53,6 +53,7 @@ fn set(name: &str, variant: f64) -> SignatureSet {
         output_order: vec![0; 6],
         signatures,
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

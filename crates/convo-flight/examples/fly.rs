@@ -41,6 +41,7 @@ fn demo_set(name: &str, tau: f64) -> SignatureSet {
             sig(1, 3, 0.1, 0.5 * tau),
         ],
         provenance: Provenance { source: "the fly example's demo".into(), ..Default::default() },
+        tail: None,
     }
 }
 

@@ -40,6 +40,7 @@ fn set(name: &str, a: f64, t_a: f64) -> SignatureSet {
             Signature { input: 0, output: 1, taps: dy },
         ],
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

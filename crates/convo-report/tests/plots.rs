@@ -25,6 +25,7 @@ fn set(name: &str, gain: f64, tau: f64, v_unit: &str) -> SignatureSet {
             Signature { input: 0, output: 1, taps: w.iter().map(|x| 0.5 * x).collect() },
         ],
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

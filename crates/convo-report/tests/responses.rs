@@ -18,6 +18,7 @@ fn one_pair(taps: Vec<f64>, order: u8) -> SignatureSet {
         output_order: vec![order],
         signatures: vec![Signature { input: 0, output: 0, taps }],
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

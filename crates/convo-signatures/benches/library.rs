@@ -34,6 +34,7 @@ fn vehicle(variant: f64) -> SignatureSet {
         output_order: vec![0; 6],
         signatures,
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

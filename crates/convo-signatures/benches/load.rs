@@ -31,6 +31,7 @@ fn big_set() -> SignatureSet {
         output_order: vec![0; 6],
         signatures,
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

@@ -260,6 +260,7 @@ impl Conditioned {
             output_order: self.output_order,
             signatures: self.signatures,
             provenance,
+            tail: None,
         }
     }
 }

@@ -76,6 +76,7 @@ mod tests {
             output_order: vec![0],
             signatures: vec![Signature { input: 0, output: 0, taps: vec![1.0] }],
             provenance: Provenance::default(),
+            tail: None,
         };
         assert_eq!(summary(&set, &[report(0, 0, true, 0.0, 1.0)], 0, 1e-9), None);
         let reports =

@@ -438,6 +438,7 @@ fn manifest_to_set(path: &Path, m: &Manifest) -> Result<SignatureSet, IoError> {
         output_order: m.outputs.iter().map(|o| o.order).collect(),
         signatures,
         provenance: m.provenance.clone(),
+        tail: None,
     })
 }
 

@@ -36,7 +36,7 @@ pub mod library;
 pub mod series;
 pub mod simulate;
 
-use convo_engine::{EngineSpec, PairKernel};
+use convo_engine::{EngineSpec, ModalTail, PairKernel};
 pub use csv_cell::CsvError;
 use serde::{Deserialize, Serialize};
 
@@ -139,6 +139,10 @@ pub struct SignatureSet {
     pub signatures: Vec<Signature>,
     /// Where it came from.
     pub provenance: Provenance,
+    /// The exact recursion of the slow modes beyond the signatures' FIR
+    /// heads (`convo_engine::tail`), for a set built from a model; `None`
+    /// for a set held by FIR kernels alone.
+    pub tail: Option<ModalTail>,
 }
 
 impl SignatureSet {
@@ -153,6 +157,7 @@ impl SignatureSet {
                 .iter()
                 .map(|s| PairKernel { input: s.input, output: s.output, taps: s.taps.clone() })
                 .collect(),
+            tail: self.tail.clone(),
         }
     }
 

@@ -555,6 +555,7 @@ fn subset(from: &SignatureSet, chosen: &[&Signature], config: &str, from_origin:
             })
             .collect(),
         provenance,
+        tail: None,
     }
 }
 
@@ -697,5 +698,6 @@ fn resolve(library: &str, dir: &Path, baseline: &SignatureSet, c: &Configuration
             warnings,
             ..Provenance::made_now(format!("library {library}, configuration {}: {}", c.name, c.description))
         },
+        tail: None,
     }
 }

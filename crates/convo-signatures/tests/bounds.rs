@@ -27,6 +27,7 @@ fn small_set() -> SignatureSet {
             steps: vec![],
             warnings: vec![],
         },
+        tail: None,
     }
 }
 

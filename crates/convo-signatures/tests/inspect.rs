@@ -17,6 +17,7 @@ fn inspection_counts_and_step_response_values() {
             Signature { input: 0, output: 1, taps: vec![0.01, 0.01, 0.0] },
         ],
         provenance: Provenance::default(),
+        tail: None,
     };
     let ins = inspect(&set);
     let v = &ins.pairs[0];

@@ -54,6 +54,7 @@ fn sample_set() -> SignatureSet {
             steps: vec!["one \"quoted\" step".into(), "two".into()],
             warnings: vec!["a warning".into()],
         },
+        tail: None,
     }
 }
 
@@ -493,6 +494,7 @@ mod properties {
                     .map(|(k, (taps, _))| Signature { input: k % m, output: k / m, taps })
                     .collect(),
                 provenance: Provenance::default(),
+                tail: None,
             })
     }
 

@@ -38,6 +38,7 @@ fn baseline() -> SignatureSet {
             Signature { input: 1, output: 1, taps: kernel(40, 1.9) },
         ],
         provenance: Provenance { source: "hand-made baseline".into(), ..Provenance::default() },
+        tail: None,
     }
 }
 
@@ -234,6 +235,7 @@ fn one_pair(input: Channel, output: Channel, dt: f64) -> SignatureSet {
         output_order: vec![0],
         signatures: vec![Signature { input: 0, output: 0, taps: vec![0.1, 0.2] }],
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

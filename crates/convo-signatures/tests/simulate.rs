@@ -37,6 +37,7 @@ fn simulate_equals_the_convolution_sum_for_plain_and_integrated_outputs() {
             Signature { input: 1, output: 1, taps: diff(&w_gust)[..keep].to_vec() },
         ],
         provenance: Provenance::default(),
+        tail: None,
     };
     // Inputs: a doublet on lat, a sine on gust.
     let f: Vec<[f64; 2]> = (0..n)
@@ -109,6 +110,7 @@ fn mismatched_series_are_refused() {
         output_order: vec![0],
         signatures: vec![Signature { input: 0, output: 0, taps: vec![1.0] }],
         provenance: Provenance::default(),
+        tail: None,
     };
     let s = InputSeries { dt: 0.04, t0: 0.0, n_inputs: 1, values: vec![1.0] };
     let e = simulate(&set, &s).unwrap_err();
@@ -132,6 +134,7 @@ fn outputs_that_overflow_are_an_error_not_inf() {
             Signature { input: 1, output: 1, taps: vec![0.0, 1.0] },
         ],
         provenance: Provenance::default(),
+        tail: None,
     };
     let s = InputSeries { dt: 0.02, t0: 0.0, n_inputs: 2, values: vec![0.0, 0.0, 1e308, 1e308, 0.0, 0.0] };
     let e = simulate(&set, &s).unwrap_err();

@@ -47,6 +47,7 @@ fn set() -> SignatureSet {
             steps: vec![],
             warnings: vec![],
         },
+        tail: None,
     }
 }
 

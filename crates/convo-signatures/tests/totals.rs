@@ -25,6 +25,7 @@ fn set() -> SignatureSet {
             Signature { input: 0, output: 1, taps: vec![0.0, 0.01] },
         ],
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

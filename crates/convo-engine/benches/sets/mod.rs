@@ -36,7 +36,10 @@ pub fn scenario(
     let pairs = (0..p * m)
         .filter_map(|c| len(c).map(|l| PairKernel { input: c % m, output: c / m, taps: kernel(l, dt, c) }))
         .collect();
-    Scenario { name, spec: EngineSpec { n_inputs: m, n_outputs: p, output_order: vec![0; p], pairs } }
+    Scenario {
+        name,
+        spec: EngineSpec { n_inputs: m, n_outputs: p, output_order: vec![0; p], pairs, tail: None },
+    }
 }
 
 pub fn scenarios() -> Vec<Scenario> {

@@ -86,6 +86,7 @@ pub fn arb_spec_sized(max_inputs: usize, max_len: usize, max_order: u8) -> impl 
                 .filter(|(_, (present, _))| *present > 0)
                 .map(|(c, (_, taps))| PairKernel { input: c % m, output: c / m, taps })
                 .collect(),
+            tail: None,
         })
     })
 }

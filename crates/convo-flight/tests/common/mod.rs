@@ -67,6 +67,7 @@ pub fn make_set(
         output_order: orders.to_vec(),
         signatures,
         provenance: Provenance::default(),
+        tail: None,
     }
 }
 

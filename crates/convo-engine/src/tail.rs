@@ -1,0 +1,109 @@
+//! Modal tails: the exact recursion of the modes still alive after a
+//! signature's FIR head.
+//!
+//! A signature that comes from a model (state space, transfer functions,
+//! stability derivatives, JSBSim) has a kernel that is a sum of modes,
+//! `w[k] = C·A_d^k·B_d` on the cycle (the exact zero-order hold, `A_d =
+//! e^{A·dt}`). The fast modes die within a few seconds and are held as FIR
+//! taps (the *head*); the slow ones (phugoid, spiral, heading, altitude:
+//! minutes long, integrators the pole-at-one case) are held as the exact
+//! recursion of a small state-space block, so no tail is cut and no mode is
+//! snapped. In stored form, for the pair (output `i`, input `j`):
+//!
+//! ```text
+//! v_ij[k] = h_ij[k] + [k ≥ 1] · c_ij · a^(k−1) · b_j
+//! ```
+//!
+//! with `h_ij` the pair's FIR taps ([`crate::PairKernel::taps`], zero past
+//! their length), `a` the `n × n` transition of the slow modes over one cycle
+//! (shared by the set), `b_j` column `j` of the `n × m` input matrix, and
+//! `c_ij` the pair's row ([`TailRow`]). Each input drives its own copy of the
+//! slow state, `x_j ← a·x_j + b_j·F_j`, so a pair's tail can be dropped or
+//! replaced alone (a library configuration overriding one pair) and gust
+//! response stays apart from control response. The tail's contribution to
+//! the next cycle's output, `Σ_j c_ij·x_j`, is computed in `advance`; the
+//! paper's split (Eqs. 4–5) is kept: `respond` adds one number per output.
+
+/// One pair's tail: `v_ij[k] += c · a^(k−1) · b_j` for `k ≥ 1` (module doc).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TailRow {
+    /// Index of the input `j`.
+    pub input: usize,
+    /// Index of the output `i`.
+    pub output: usize,
+    /// The pair's output row `c_ij` (length `n`).
+    pub c: Vec<f64>,
+}
+
+/// The slow modes of a set, as a recursion (module doc).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ModalTail {
+    /// Number of slow states `n`.
+    pub n_states: usize,
+    /// The one-cycle transition `a`, `n × n`, row-major.
+    pub a: Vec<f64>,
+    /// The input matrix `b`, `n × m`, row-major (column `j` for input `j`).
+    pub b: Vec<f64>,
+    /// The pairs that have a tail; each must also be a present pair of the
+    /// spec (its FIR head holds at least `v[0]`).
+    pub rows: Vec<TailRow>,
+}
+
+/// Why a [`ModalTail`] does not fit its spec.
+#[derive(Clone, Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
+pub enum TailError {
+    #[error("the modal tail's transition has {got} entries but {n} states need {expected} ({n} x {n}); rebuild the set")]
+    TransitionSize { got: usize, n: usize, expected: usize },
+    #[error("the modal tail's input matrix has {got} entries but {n} states and {m} inputs need {expected}; rebuild the set")]
+    InputSize { got: usize, n: usize, m: usize, expected: usize },
+    #[error("tail row {index} (input {input} -> output {output}) has {got} coefficients but the tail has {n} states; rebuild the set")]
+    RowSize { index: usize, input: usize, output: usize, got: usize, n: usize },
+    #[error("tail row {index} (input {input} -> output {output}) has no FIR head among the pairs; every pair with a tail keeps at least its first tap")]
+    RowWithoutPair { index: usize, input: usize, output: usize },
+    #[error("tail row {index} (input {input} -> output {output}) appears twice; give each pair one row")]
+    DuplicateRow { index: usize, input: usize, output: usize },
+    #[error("the modal tail holds a non-finite number ({what}); rebuild the set")]
+    NonFinite { what: &'static str },
+    #[error("the modal tail's transition is not stable: its powers grow ({growth:.3e} after {cycles} cycles); a tail may only hold decaying modes and poles at one")]
+    Unstable { growth: f64, cycles: usize },
+}
+
+impl ModalTail {
+    /// Checks sizes, indices, finiteness against a spec of `m` inputs and
+    /// `p` outputs whose present pairs are `present(input, output)`.
+    pub fn validate(
+        &self,
+        m: usize,
+        p: usize,
+        present: impl Fn(usize, usize) -> bool,
+    ) -> Result<(), TailError> {
+        let n = self.n_states;
+        if self.a.len() != n * n {
+            return Err(TailError::TransitionSize { got: self.a.len(), n, expected: n * n });
+        }
+        if self.b.len() != n * m {
+            return Err(TailError::InputSize { got: self.b.len(), n, m, expected: n * m });
+        }
+        if self.a.iter().chain(&self.b).any(|v| !v.is_finite()) {
+            return Err(TailError::NonFinite { what: "transition or input matrix" });
+        }
+        let mut seen = vec![false; m * p];
+        for (index, r) in self.rows.iter().enumerate() {
+            let (input, output) = (r.input, r.output);
+            if input >= m || output >= p || !present(input, output) {
+                return Err(TailError::RowWithoutPair { index, input, output });
+            }
+            if r.c.len() != n {
+                return Err(TailError::RowSize { index, input, output, got: r.c.len(), n });
+            }
+            if r.c.iter().any(|v| !v.is_finite()) {
+                return Err(TailError::NonFinite { what: "a tail row" });
+            }
+            if std::mem::replace(&mut seen[output * m + input], true) {
+                return Err(TailError::DuplicateRow { index, input, output });
+            }
+        }
+        Ok(())
+    }
+}
