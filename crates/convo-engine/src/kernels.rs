@@ -16,6 +16,7 @@
 //! A `Kernels` is built off the real-time thread (it allocates); swapping it
 //! into an engine moves only pointers.
 
+use crate::bank::{TailBank, TailRef};
 use crate::{EngineSpec, SpecError};
 
 /// One pair's kernel inside the flat tap store.
@@ -48,6 +49,9 @@ pub struct Kernels {
     pub(crate) first: Vec<FirstTap>,
     /// The pairs into output `i` are `pairs[by_output[i]..by_output[i + 1]]`.
     pub(crate) by_output: Vec<usize>,
+    /// The configuration's modal tail: its slot in the library's tail bank
+    /// ([`crate::bank`]), flown by the engine beside any strategy.
+    pub(crate) tail: Option<TailRef>,
 }
 
 impl Kernels {
@@ -59,6 +63,12 @@ impl Kernels {
 
     /// Lays out a spec already validated.
     pub(crate) fn from_valid(spec: &EngineSpec) -> Kernels {
+        let bank = TailBank::of(&[(spec.tail.as_ref(), &spec.output_order[..])], spec.n_inputs);
+        Kernels { tail: bank.map(|bank| TailRef { bank, slot: 0 }), ..Kernels::fir_of_valid(spec) }
+    }
+
+    /// The FIR part of a spec already validated, without its tail.
+    fn fir_of_valid(spec: &EngineSpec) -> Kernels {
         let mut order: Vec<&crate::PairKernel> = spec.pairs.iter().collect();
         order.sort_by_key(|p| (p.output, p.input));
         let mut taps = Vec::with_capacity(spec.total_taps());
@@ -82,6 +92,7 @@ impl Kernels {
             longest,
             taps,
             pairs,
+            tail: None,
         }
     }
 
@@ -109,10 +120,13 @@ impl Kernels {
                 *o = (*o).max(r);
             }
         }
-        let mut all = specs
-            .iter()
-            .map(|s| s.raised_to(&orders).map(|s| Kernels::from_valid(&s)))
-            .collect::<Result<Vec<_>, _>>()?;
+        let raised = specs.iter().map(|s| s.raised_to(&orders)).collect::<Result<Vec<_>, _>>()?;
+        let tails: Vec<_> = raised.iter().map(|s| (s.tail.as_ref(), &orders[..])).collect();
+        let bank = TailBank::of(&tails, m);
+        let mut all: Vec<Kernels> = raised.iter().map(Kernels::fir_of_valid).collect();
+        for (slot, k) in all.iter_mut().enumerate() {
+            k.tail = bank.clone().map(|bank| TailRef { bank, slot });
+        }
         let mut capacity = vec![1usize; p];
         for k in &all {
             for (c, &l) in capacity.iter_mut().zip(&k.longest) {
@@ -153,6 +167,19 @@ impl Kernels {
     /// Total taps: the multiply-adds of one full cycle.
     pub fn total_taps(&self) -> usize {
         self.taps.len()
+    }
+
+    /// The modal tail's multiply-adds per cycle (0 without one): this
+    /// configuration's slow states driven by every input, plus the rows
+    /// ([`crate::bank`]). A library's other slots add theirs while their
+    /// states are not zero.
+    pub fn tail_multiply_adds(&self) -> usize {
+        self.tail.as_ref().map_or(0, |t| t.bank.multiply_adds(t.slot))
+    }
+
+    /// Whether the configuration has a modal tail.
+    pub fn has_tail(&self) -> bool {
+        self.tail.as_ref().is_some_and(|t| t.bank.n_states(t.slot) > 0)
     }
 
     /// Number of present pairs.

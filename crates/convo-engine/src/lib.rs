@@ -120,6 +120,7 @@
 //! be finite: guarding against non-finite samples is the caller's job (the
 //! flight loop never passes one).
 
+pub mod bank;
 pub mod batch;
 mod direct;
 pub mod fft;
@@ -133,6 +134,7 @@ mod spec;
 pub mod switch;
 pub mod tail;
 
+pub use bank::{TailBank, TailStates};
 pub use direct::{DirectForm, Load};
 pub use form::{Choice, Form, StrategyKind};
 pub use kernels::Kernels;
@@ -216,6 +218,11 @@ pub struct Engine {
     scratch: Vec<f64>,
     responded: bool,
     cycle: u64,
+    /// The modal tail ([`bank`]): the slow states of every slot, the slot
+    /// taking the inputs, and their share `T_i` of the next cycle's `z_i`.
+    tail: TailStates,
+    tail_active: usize,
+    tail_next: Vec<f64>,
 }
 
 impl Engine {
@@ -235,7 +242,10 @@ impl Engine {
     pub fn from_form(form: Form) -> Engine {
         let order = form.kernels().order.clone();
         let m = form.kernels().n_inputs;
-        Engine::assemble(order, m, form.into_strategy())
+        let tail = form.kernels().tail.clone();
+        let mut engine = Engine::assemble(order, m, form.into_strategy());
+        engine.fly_tail(tail);
+        engine
     }
 
     /// An engine for `spec` in the strategy `kind`.
@@ -250,8 +260,16 @@ impl Engine {
     }
 
     /// An engine around a strategy made for `spec`.
+    /// The engine flies the spec's modal tail beside the strategy.
     pub fn with_strategy(spec: &EngineSpec, strategy: Box<dyn Strategy>) -> Engine {
-        Engine::assemble(spec.output_order.clone(), spec.n_inputs, strategy)
+        let mut engine = Engine::assemble(spec.output_order.clone(), spec.n_inputs, strategy);
+        engine.fly_tail(Kernels::from_valid(spec).tail);
+        engine
+    }
+
+    fn fly_tail(&mut self, tail: Option<bank::TailRef>) {
+        self.tail_active = tail.as_ref().map_or(0, |t| t.slot);
+        self.tail = TailStates::zeroed(tail.map(|t| t.bank));
     }
 
     fn assemble(order: Vec<u8>, n_inputs: usize, strategy: Box<dyn Strategy>) -> Engine {
@@ -266,6 +284,9 @@ impl Engine {
             scratch: vec![0.0; p],
             responded: false,
             cycle: 0,
+            tail: TailStates::zeroed(None),
+            tail_active: 0,
+            tail_next: vec![0.0; p],
         }
     }
 
@@ -316,7 +337,8 @@ impl Engine {
         self.strategy.respond(inputs, &mut self.z);
         for (i, out) in outputs.iter_mut().enumerate() {
             self.pending[i] = self.acc[i];
-            *out = integrate(&mut self.pending[i], self.order[i] as usize, self.z[i]);
+            let z = self.z[i] + self.tail_next[i];
+            *out = integrate(&mut self.pending[i], self.order[i] as usize, z);
         }
         self.responded = true;
     }
@@ -332,14 +354,31 @@ impl Engine {
             (self.held, self.scratch) = (held, scratch);
         }
         self.strategy.advance();
+        self.advance_tail();
         self.acc.copy_from_slice(&self.pending);
         self.responded = false;
         self.cycle += 1;
     }
 
+    /// The modal tail's deferred work: fold this cycle's inputs into the slow
+    /// states, then their share of the next cycle ([`bank`]).
+    fn advance_tail(&mut self) {
+        if self.tail.bank().is_some() {
+            self.tail.step(self.tail_active, Some(&self.held));
+            self.tail.contribution(&mut self.tail_next, |_| true);
+        }
+    }
+
+    /// The slot of `kernels`' tail in this engine's bank, or why they cannot be flown.
+    fn tail_slot(&self, kernels: &Kernels) -> Result<usize, SwitchError> {
+        self.tail.slot_of(kernels.tail.as_ref()).ok_or(SwitchError::TailBankDiffers)
+    }
+
     /// Back to trim: forgets every past input; the cycle count restarts at 0.
     pub fn reset(&mut self) {
         self.strategy.reset();
+        self.tail.clear();
+        self.tail_next.iter_mut().for_each(|v| *v = 0.0);
         for a in self.acc.iter_mut().chain(self.pending.iter_mut()) {
             *a = [0.0; MAX_ORDER];
         }
@@ -363,7 +402,10 @@ impl Engine {
     /// cycle boundary; O(p), no allocation. On error nothing changes.
     pub fn switch_continue(&mut self, kernels: &mut Kernels) -> Result<(), SwitchError> {
         self.at_boundary()?;
-        self.strategy.swap_kernels(kernels)
+        let slot = self.tail_slot(kernels)?;
+        self.strategy.swap_kernels(kernels)?;
+        self.tail_active = slot;
+        Ok(())
     }
 
     /// The `continue` switch for any strategy: as [`Engine::switch_continue`]
@@ -373,7 +415,10 @@ impl Engine {
     /// kernels (see [`partitioned`]). On error nothing changes.
     pub fn switch_form(&mut self, form: &mut Form) -> Result<(), SwitchError> {
         self.at_boundary()?;
-        self.strategy.swap_form(form)
+        let slot = self.tail_slot(form.kernels())?;
+        self.strategy.swap_form(form)?;
+        self.tail_active = slot;
+        Ok(())
     }
 
     /// A state at trim shaped for this engine (allocates: make it before flying).
@@ -383,6 +428,7 @@ impl Engine {
             order: self.order.clone(),
             partial_answers: PartialAnswers::zeroed(self.strategy.ring_capacity()),
             integrators: vec![[0.0; MAX_ORDER]; self.order.len()],
+            tail: TailStates::zeroed(self.tail.bank().cloned()),
         }
     }
 
@@ -391,8 +437,12 @@ impl Engine {
     pub fn export_state(&mut self, state: &mut EngineState) -> Result<(), SwitchError> {
         self.at_boundary()?;
         state.check_order(&self.order)?;
+        if !state.tail.same_bank(&self.tail) {
+            return Err(SwitchError::TailBankDiffers);
+        }
         self.strategy.export_partial_answers(&mut state.partial_answers)?;
         state.integrators.copy_from_slice(&self.acc);
+        state.tail.combine(&self.tail, |_, b| b);
         state.cycle = self.cycle;
         Ok(())
     }
@@ -411,6 +461,9 @@ impl Engine {
             self.at_boundary()?;
             state.check_order(&self.order)?;
             state.partial_answers.check_shape(self.strategy.ring_capacity())?;
+            if !state.tail.same_bank(&self.tail) {
+                return Err(SwitchError::TailBankDiffers);
+            }
             state.advance_free(self.cycle - state.cycle);
         }
         self.load(state, Load::Add)
@@ -426,7 +479,12 @@ impl Engine {
             });
         }
         state.check_order(&self.order)?;
+        if !state.tail.same_bank(&self.tail) {
+            return Err(SwitchError::TailBankDiffers);
+        }
         self.strategy.load_partial_answers(&state.partial_answers, load)?;
+        self.tail.combine(&state.tail, if matches!(load, Load::Add) { |a, b| a + b } else { |_, b| b });
+        self.tail.contribution(&mut self.tail_next, |_| true);
         for (a, b) in self.acc.iter_mut().zip(&state.integrators) {
             for (x, &y) in a.iter_mut().zip(b) {
                 *x = match load {

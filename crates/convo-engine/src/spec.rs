@@ -145,7 +145,11 @@ impl EngineSpec {
     /// The same vehicle with every output `i` stored at order `orders[i]`
     /// (≥ its present order): each of its kernels is differenced
     /// `orders[i] − r_i` more times (one tap longer each time). The engine's
-    /// response is unchanged up to rounding.
+    /// response is unchanged up to rounding. A modal tail's rows into a
+    /// raised output are raised with it, exactly: with `w = c·a⁻¹`, the row
+    /// becomes `c − w` and `w·b_j` joins the head's tap 1 (module doc of
+    /// [`crate::tail`]; `a = e^{A·dt}` is invertible — a singular one is
+    /// refused with [`TailError::SingularTransition`]).
     pub fn raised_to(&self, orders: &[u8]) -> Result<EngineSpec, SpecError> {
         self.validate()?;
         if orders.len() != self.n_outputs {
@@ -159,18 +163,33 @@ impl EngineSpec {
                 return Err(SpecError::OrderLowered { output, from, to });
             }
         }
+        let mut tail = self.tail.clone();
+        let raises_tail =
+            |t: &ModalTail| t.rows.iter().any(|r| orders[r.output] > self.output_order[r.output]);
+        let a_inv = match &tail {
+            Some(t) if raises_tail(t) => Some(crate::bank::inverse_transition(t)?),
+            _ => None,
+        };
         let pairs = self
             .pairs
             .iter()
             .map(|p| {
                 let mut taps = p.taps.clone();
+                let mut row = tail.as_mut().and_then(|t| {
+                    let b = &t.b;
+                    t.rows.iter_mut().find(|r| (r.input, r.output) == (p.input, p.output)).map(|r| (r, b))
+                });
                 for _ in self.output_order[p.output]..orders[p.output] {
                     taps = difference(&taps);
+                    if let (Some((r, b)), Some(a_inv)) = (row.as_mut(), &a_inv) {
+                        // The tail's share of the difference at k = 1 joins the head (tail module).
+                        taps[1] += crate::bank::raise_row(&mut r.c, a_inv, b, self.n_inputs, p.input);
+                    }
                 }
                 PairKernel { input: p.input, output: p.output, taps }
             })
             .collect();
-        Ok(EngineSpec { output_order: orders.to_vec(), pairs, ..self.clone() })
+        Ok(EngineSpec { output_order: orders.to_vec(), pairs, tail, ..self.clone() })
     }
 }
 

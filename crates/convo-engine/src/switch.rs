@@ -71,6 +71,7 @@
 //! have after all inputs; between `S` and `N` it flew `continue`. Every step on
 //! the real-time thread is allocation- and lock-free.
 
+use crate::bank::{Shadow, TailStates};
 use crate::fft::{multiply_add_conj, Complex64, RealFft};
 use crate::{Kernels, MAX_ORDER};
 
@@ -114,6 +115,16 @@ pub enum SwitchError {
     Cycle { state: u64, engine: u64, hint: &'static str },
     #[error("the input history keeps {window} cycles but the longest kernel has {needed} taps; keep a longer window")]
     HistoryTooShort { window: usize, needed: usize },
+    #[error(
+        "the kernels or state belong to another library's modal tails; prepare every configuration together \
+         (Kernels::for_configurations or Form::for_configurations) and make states with this engine's zeroed_state()"
+    )]
+    TailBankDiffers,
+    #[error(
+        "the kernels have a modal tail but the input history does not keep its states; make the history with \
+         InputHistory::with_tails for this library"
+    )]
+    HistoryWithoutTails,
 }
 
 /// Partial answers of every output, in future-cycle order (see the module doc).
@@ -195,6 +206,9 @@ pub struct EngineState {
     pub partial_answers: PartialAnswers,
     /// Integrator states per output (`A_i[l]`, unused levels zero).
     pub integrators: Vec<[f64; MAX_ORDER]>,
+    /// The slow states of every slot of the library's modal tails
+    /// ([`crate::bank`]; empty without tails).
+    pub tail: TailStates,
 }
 
 impl EngineState {
@@ -205,6 +219,7 @@ impl EngineState {
             order: kernels.order.clone(),
             partial_answers: PartialAnswers::zeroed(&kernels.capacity),
             integrators: vec![[0.0; MAX_ORDER]; kernels.order.len()],
+            tail: TailStates::zeroed(kernels.tail.as_ref().map(|t| t.bank.clone())),
         }
     }
 
@@ -246,11 +261,10 @@ impl EngineState {
             let keep = run.len() - used;
             run[keep..].iter_mut().for_each(|v| *v = 0.0);
             // The remaining cycles have z = 0: A0 stays, A1 += n·A0, A2 += n·A1 + n(n+1)/2·A0.
-            let n = (cycles - used as u64) as f64;
-            let [a0, a1, a2] = *acc;
-            let next = [a0, a1 + n * a0, a2 + n * a1 + 0.5 * n * (n + 1.0) * a0];
-            acc[..r].copy_from_slice(&next[..r]);
+            crate::bank::run_idle(acc, r, (cycles - used as u64) as f64);
         }
+        // The tails' share, superposed (O(cycles) while a slow state is not zero).
+        self.tail.advance_free(cycles, &self.order, &mut self.integrators);
         self.cycle += cycles;
     }
 
@@ -265,6 +279,10 @@ impl EngineState {
         }
         other.check_order(&self.order)?;
         self.partial_answers.check_shape(other.partial_answers.capacity())?;
+        if !self.tail.same_bank(&other.tail) {
+            return Err(SwitchError::TailBankDiffers);
+        }
+        self.tail.combine(&other.tail, |a, b| a - b);
         for (a, b) in self.partial_answers.values.iter_mut().zip(&other.partial_answers.values) {
             *a -= b;
         }
@@ -307,8 +325,20 @@ impl EngineState {
         if history.window < needed {
             return Err(SwitchError::HistoryTooShort { window: history.window, needed });
         }
+        let shadow = match (&kernels.tail, &history.tails) {
+            (None, _) => None,
+            (Some(t), _) if t.bank.n_states(t.slot) == 0 => None,
+            (Some(t), Some(s)) if std::sync::Arc::ptr_eq(&t.bank, s.bank()) => Some((t.slot, s)),
+            (Some(_), _) => return Err(SwitchError::HistoryWithoutTails),
+        };
         let mut state = EngineState::zeroed(kernels);
         state.cycle = at;
+        if let Some((slot, shadow)) = shadow {
+            // The tail: from the shadow at the window's oldest cycle through the window (module doc).
+            let from = history.cycles.saturating_sub(history.window as u64);
+            let sample = |j, k: u64| history.back(j, (history.cycles - k) as usize);
+            shadow.replay(slot, (from, at), sample, &kernels.order, &mut state.tail, &mut state.integrators);
+        }
         replay_partial_answers(kernels, history, skip, &mut state.partial_answers);
         for (output, input, v) in kernels.iter() {
             // A[l] = Σ_{k<L} v[k] (C^{l+1} F)_{N−1−k}
@@ -388,6 +418,8 @@ pub struct InputHistory {
     /// `[F, C F, C² F, C³ F]` per (slot, input), slot-major.
     rows: Vec<[f64; 1 + MAX_ORDER]>,
     sums: Vec<[f64; MAX_ORDER]>,
+    /// The modal tails' states driven by the inputs that left the window.
+    tails: Option<Shadow>,
 }
 
 impl InputHistory {
@@ -401,6 +433,20 @@ impl InputHistory {
             head: 0,
             rows: vec![[0.0; 1 + MAX_ORDER]; window * n_inputs],
             sums: vec![[0.0; MAX_ORDER]; n_inputs],
+            tails: None,
+        }
+    }
+
+    /// As [`InputHistory::new`], also keeping the slow states of the modal
+    /// tails of `kernels`' library (any of its configurations), so that
+    /// [`EngineState::replay`] gives each configuration's tail state after
+    /// the whole history, not only the window. A push then costs
+    /// `(1 + r)·m` tail steps per slot (`r` the highest order of an output
+    /// with a tail; off the real-time thread).
+    pub fn with_tails(n_inputs: usize, window: usize, kernels: &Kernels) -> InputHistory {
+        InputHistory {
+            tails: kernels.tail.as_ref().map(|t| Shadow::new(t.bank.clone())),
+            ..InputHistory::new(n_inputs, window)
         }
     }
 
@@ -410,6 +456,12 @@ impl InputHistory {
     /// If `f.len()` is not the number of inputs (a programming error).
     pub fn push(&mut self, f: &[f64]) {
         assert_eq!(f.len(), self.n_inputs, "InputHistory::push: wrong number of inputs");
+        if let Some(shadow) = &mut self.tails {
+            if self.cycles >= self.window as u64 {
+                // The oldest cycle leaves the window: the shadow takes it.
+                shadow.fold(&self.rows[self.head * self.n_inputs..][..self.n_inputs]);
+            }
+        }
         let row = &mut self.rows[self.head * self.n_inputs..][..self.n_inputs];
         for ((slot, s), &x) in row.iter_mut().zip(&mut self.sums).zip(f) {
             s[0] += x;
@@ -435,6 +487,9 @@ impl InputHistory {
     pub fn reset(&mut self) {
         self.rows.iter_mut().for_each(|r| *r = [0.0; 1 + MAX_ORDER]);
         self.sums.iter_mut().for_each(|s| *s = [0.0; MAX_ORDER]);
+        if let Some(shadow) = &mut self.tails {
+            shadow.reset();
+        }
         self.cycles = 0;
         self.head = 0;
     }

@@ -67,6 +67,8 @@ pub enum TailError {
     NonFinite { what: &'static str },
     #[error("the modal tail's transition is not stable: its powers grow ({growth:.3e} after {cycles} cycles); a tail may only hold decaying modes and poles at one")]
     Unstable { growth: f64, cycles: usize },
+    #[error("the modal tail's transition ({n} x {n}) is singular or ill-conditioned, so an output with a tail cannot be raised to a higher integration order; give the configurations of a library the same order for that output")]
+    SingularTransition { n: usize },
 }
 
 impl ModalTail {

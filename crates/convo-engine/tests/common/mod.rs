@@ -2,6 +2,8 @@
 //! and proptest generators of random specs.
 #![allow(dead_code)]
 
+pub mod zoh;
+
 use convo_engine::{Engine, EngineSpec, PairKernel};
 use proptest::prelude::*;
 

@@ -1,0 +1,212 @@
+//! Modal tails against the exact zero-order-hold recursion of random stable
+//! MIMO systems with feedthrough, an integrator and a double integrator
+//! (`common::zoh`: the reference is the state-space recursion, never the
+//! engine): every strategy, integrated (raised) outputs, long runs, and the
+//! `continue` and `replay` switches between configurations with their own
+//! tails.
+
+mod common;
+
+use common::zoh::{random_inputs, random_system, Sampled};
+use common::{fly, rel_err};
+use convo_engine::{
+    Engine, EngineSpec, EngineState, Form, InputHistory, Kernels, SpecError, StrategyKind, SwitchError,
+    TailError,
+};
+use proptest::prelude::*;
+
+const DT: f64 = 0.01;
+const HEAD: usize = 200;
+
+fn sampled(seed: u64, integrators: bool) -> Sampled {
+    random_system(seed, 3, 3, integrators).sample(DT)
+}
+
+fn strategies(spec: &EngineSpec) -> Vec<Engine> {
+    vec![Engine::new(spec).unwrap(), Engine::with_kind(spec, StrategyKind::PARTITIONED).unwrap()]
+}
+
+#[test]
+fn long_run_with_integrators_matches_the_zoh_recursion() {
+    let sys = random_system(7, 2, 2, true).sample(DT);
+    let spec = sys.split(HEAD);
+    assert_eq!(spec.tail.as_ref().unwrap().n_states, 6);
+    let inputs = random_inputs(7, 2, 30_000);
+    let reference = sys.simulate(&inputs);
+    for mut engine in strategies(&spec) {
+        let e = rel_err(&fly(&mut engine, &inputs), &reference);
+        assert!(e < 1e-12, "{}: {e:e}", engine.strategy_name());
+    }
+    // The tail is what makes it right: the FIR head alone is far off.
+    let head_only = EngineSpec { tail: None, ..spec.clone() };
+    let head_run = fly(&mut Engine::new(&head_only).unwrap(), &inputs[..3000]);
+    assert!(rel_err(&head_run, &reference[..3000]) > 1e-3);
+    // Its cost: 2 inputs × (a, upper quasi-triangular: 6+6+4+3+2+1 entries; b: 6) + 4 rows × 6.
+    let k = Kernels::new(&spec).unwrap();
+    assert!(k.has_tail());
+    assert_eq!(k.tail_multiply_adds(), 2 * (22 + 6) + 4 * 6);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(8))]
+    #[test]
+    fn random_systems_match_the_zoh_recursion(seed in 0u64..1_000_000, integrators: bool, raise in 0u8..3) {
+        let sys = sampled(seed, integrators);
+        // Output 1 stored at order `raise` (its tail rows raised with it), output 2 at order 1.
+        let spec = sys.split(HEAD).raised_to(&[0, raise, 1]).unwrap();
+        let inputs = random_inputs(seed, 3, 1500);
+        let reference = sys.simulate(&inputs);
+        for mut engine in strategies(&spec) {
+            let e = rel_err(&fly(&mut engine, &inputs), &reference);
+            // An output stored at order 2 sums rounding twice more (the engine's integrators).
+            let tol = if raise == 2 { 1e-11 } else { 1e-12 };
+            prop_assert!(e < tol, "{}: {:e}", engine.strategy_name(), e);
+        }
+    }
+}
+
+/// `G_N = Σ_c (system c driven by the inputs of the cycles flown in configuration c)`:
+/// the `continue` switch's defining sum (switch module doc) with exact tails.
+fn continue_reference(systems: &[&Sampled], schedule: &[usize], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let mut total = vec![vec![0.0; 3]; inputs.len()];
+    for (c, sys) in systems.iter().enumerate() {
+        let masked: Vec<Vec<f64>> = inputs
+            .iter()
+            .zip(schedule)
+            .map(|(u, &s)| if s == c { u.clone() } else { vec![0.0; u.len()] })
+            .collect();
+        for (t, y) in total.iter_mut().zip(sys.simulate(&masked)) {
+            t.iter_mut().zip(y).for_each(|(t, y)| *t += y);
+        }
+    }
+    total
+}
+
+/// Three configurations: two with their own tails (output 1 of the second
+/// integrated, so the library raises it in all), one FIR only.
+fn library() -> (Vec<Sampled>, Vec<EngineSpec>) {
+    let (a, b) = (sampled(11, true), sampled(12, false));
+    let fast = common::zoh::System { slow: 3, ..random_system(13, 3, 3, false) };
+    // The third: only the fast block (no tail), cut to its states.
+    let f = common::zoh::System {
+        a: fast.a.view((0, 0), (3, 3)).into_owned(),
+        b: fast.b.rows(0, 3).into_owned(),
+        c: fast.c.columns(0, 3).into_owned(),
+        d: fast.d.clone(),
+        slow: 3,
+    }
+    .sample(DT);
+    let specs = vec![a.split(HEAD), b.split(HEAD).raised_to(&[0, 1, 0]).unwrap(), f.split(HEAD)];
+    assert!(specs[2].tail.is_none());
+    (vec![a, b, f], specs)
+}
+
+#[test]
+fn continue_switch_with_tails_finishes_past_inputs_through_the_old_modes() {
+    let (systems, specs) = library();
+    let schedule: Vec<usize> = (0..6000)
+        .map(|k| {
+            if k < 1500 {
+                0
+            } else if k < 3000 {
+                1
+            } else if k < 4000 {
+                2
+            } else {
+                0
+            }
+        })
+        .collect();
+    let inputs = random_inputs(3, 3, schedule.len());
+    let reference = continue_reference(&systems.iter().collect::<Vec<_>>(), &schedule, &inputs);
+    for kind in [StrategyKind::Direct, StrategyKind::PARTITIONED] {
+        let mut forms = Form::for_configurations(&specs, kind).unwrap();
+        let mut engine = Engine::from_form(forms[0].clone());
+        let mut active = 0;
+        let mut out = Vec::new();
+        for (k, u) in inputs.iter().enumerate() {
+            if schedule[k] != active {
+                // The engine gives back the form it flew: keep it in its place.
+                let next = schedule[k];
+                engine.switch_form(&mut forms[next]).unwrap();
+                forms.swap(active, next);
+                active = next;
+            }
+            let mut g = vec![0.0; 3];
+            engine.respond(u, &mut g);
+            engine.advance();
+            out.push(g);
+        }
+        let e = rel_err(&out, &reference);
+        assert!(e < 1e-12, "{kind:?}: {e:e}");
+    }
+}
+
+#[test]
+fn replay_switch_with_tails_is_as_if_flown_all_along() {
+    let (systems, specs) = library();
+    let (s, n, cycles) = (2500usize, 2507usize, 4000usize);
+    let inputs = random_inputs(5, 3, cycles);
+    for (from, to) in [(0usize, 1usize), (1, 0), (2, 1), (1, 2)] {
+        let kernels = Kernels::for_configurations(&specs).unwrap();
+        // A window far shorter than the flight: the tail's memory is in the history's shadow states.
+        let window = HEAD + 1 + 40;
+        let mut history = InputHistory::with_tails(3, window, &kernels[0]);
+        let mut engine = Engine::from_kernels(kernels[from].clone());
+        let mut next = kernels[to].clone();
+        let mut exported = engine.zeroed_state();
+        let mut out = Vec::new();
+        for (k, u) in inputs.iter().enumerate() {
+            if k == s {
+                engine.export_state(&mut exported).unwrap();
+                engine.switch_continue(&mut next).unwrap();
+            }
+            if k == n {
+                // Computed now, for the boundary S, from a history that has run on.
+                let mut delta = EngineState::replay_correction(&kernels[to], &history, &exported).unwrap();
+                engine.add_state(&mut delta).unwrap();
+            }
+            let mut g = vec![0.0; 3];
+            engine.respond(u, &mut g);
+            engine.advance();
+            history.push(u);
+            out.push(g);
+        }
+        let continued = continue_reference(
+            &[&systems[from], &systems[to]],
+            &(0..cycles).map(|k| usize::from(k >= s)).collect::<Vec<_>>(),
+            &inputs,
+        );
+        let all_along = systems[to].simulate(&inputs);
+        let e_before = rel_err(&out[..s], &systems[from].simulate(&inputs)[..s]);
+        let e_between = rel_err(&out[s..n], &continued[s..n]);
+        let e_after = rel_err(&out[n..], &all_along[n..]);
+        assert!(e_before < 1e-12 && e_between < 1e-12, "{from}->{to}: {e_before:e} {e_between:e}");
+        assert!(e_after < 1e-11, "{from}->{to}: after the replay {e_after:e}");
+    }
+}
+
+#[test]
+fn tails_refuse_what_they_cannot_do() {
+    let (_, specs) = library();
+    let kernels = Kernels::for_configurations(&specs).unwrap();
+    // A history without tail states cannot replay a tail.
+    let mut history = InputHistory::new(3, 1000);
+    history.push(&[1.0, 0.0, 0.0]);
+    assert_eq!(EngineState::replay(&kernels[0], &history), Err(SwitchError::HistoryWithoutTails));
+    assert!(EngineState::replay(&kernels[2], &history).is_ok(), "the FIR-only configuration needs none");
+    // Kernels of another library's bank are refused, and nothing changes.
+    let mut engine = Engine::from_kernels(kernels[0].clone());
+    let mut alone = Kernels::new(&specs[1].raised_to(&[0, 1, 0]).unwrap()).unwrap();
+    assert_eq!(engine.switch_continue(&mut alone), Err(SwitchError::TailBankDiffers));
+    let mut foreign = Engine::new(&specs[0].raised_to(&[0, 1, 0]).unwrap()).unwrap().zeroed_state();
+    assert_eq!(engine.import_state(&foreign), Err(SwitchError::TailBankDiffers));
+    assert_eq!(engine.add_state(&mut foreign), Err(SwitchError::TailBankDiffers));
+    // A singular transition cannot raise an output's tail.
+    let mut singular = specs[0].clone();
+    let t = singular.tail.as_mut().unwrap();
+    t.a.iter_mut().for_each(|v| *v = 0.0);
+    let err = singular.raised_to(&[1, 0, 0]).unwrap_err();
+    assert_eq!(err, SpecError::Tail(TailError::SingularTransition { n: 6 }));
+    assert!(err.to_string().contains("same order"), "{err}");
+}
