@@ -7,7 +7,9 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use convo_engine::{Engine, EngineSpec, EngineState, Form, InputHistory, Kernels, PairKernel, StrategyKind};
+use convo_engine::{
+    Engine, EngineSpec, EngineState, Form, InputHistory, Kernels, ModalTail, PairKernel, StrategyKind, TailRow,
+};
 
 struct Counting;
 
@@ -160,4 +162,74 @@ fn cycle_loop_and_switches_allocate_nothing() {
     assert_eq!(switched, 0, "partitioned switching allocated");
     // The counter does count: making a state allocates.
     assert!(allocations_in(|| drop(EngineState::zeroed(&other))) > 0);
+    modal_tails_and_their_switches_allocate_nothing();
+}
+
+/// `spec` with a modal tail: a damped oscillation, a real pole and a pole at
+/// one (upper quasi-triangular `a`, as the builder gives), a row on most pairs.
+fn with_tail(mut spec: EngineSpec, shift: f64) -> EngineSpec {
+    let (c, s) = ((0.05 + shift).cos() * 0.99, (0.05 + shift).sin() * 0.99);
+    #[rustfmt::skip]
+    let a = vec![
+        c, s, 0.1, 0.0,
+        -s, c, 0.0, 0.2,
+        0.0, 0.0, 0.9 - shift, 0.1,
+        0.0, 0.0, 0.0, 1.0,
+    ];
+    let b = (0..12).map(|k| ((k as f64) * 0.7 + shift).sin()).collect();
+    let rows = spec
+        .pairs
+        .iter()
+        .filter(|p| (p.input + p.output) % 3 != 1)
+        .map(|p| TailRow { input: p.input, output: p.output, c: vec![0.3, -0.2, 0.1 + shift, 0.01] })
+        .collect();
+    spec.tail = Some(ModalTail { n_states: 4, a, b, rows });
+    spec
+}
+
+/// Called by the one test above (the counter is global: tests of this binary must not run at once).
+fn modal_tails_and_their_switches_allocate_nothing() {
+    for orders in [[0, 0, 0], [0, 1, 2]] {
+        let s = with_tail(spec(orders, 1.0), 0.0);
+        for mut engine in [Engine::new(&s).unwrap(), Engine::with_kind(&s, PARTITIONED).unwrap()] {
+            steady_cycles(&mut engine, 0, 50);
+            assert_eq!(steady_cycles(&mut engine, 50, 2000), 0, "tail with orders {orders:?} allocated");
+        }
+    }
+    // A library of two tails and a configuration without one; a history keeping tail states.
+    let specs = [
+        with_tail(spec([0, 1, 2], 1.0), 0.0),
+        with_tail(spec([0, 1, 2], -0.5), 0.02),
+        spec([0, 1, 2], 0.3),
+    ];
+    for kind in [StrategyKind::Direct, PARTITIONED] {
+        let mut forms = Form::for_configurations(&specs, kind).unwrap();
+        let mut engine = Engine::from_form(forms.remove(0));
+        let mut history = InputHistory::with_tails(3, 100, forms[0].kernels());
+        let mut state = engine.zeroed_state();
+        let mut correction = engine.zeroed_state();
+        steady_cycles(&mut engine, 0, 50);
+        let switched = allocations_in(|| {
+            for n in 0..300 {
+                history.push(&input(n));
+                if n % 4 == 0 {
+                    engine.switch_form(&mut forms[n % 8 / 4]).unwrap();
+                }
+                engine.export_state(&mut state).unwrap();
+                if n % 5 == 0 {
+                    engine.import_state(&state).unwrap();
+                }
+                if n % 9 == 0 {
+                    // A non-zero correction carried 5 cycles on by free evolution.
+                    engine.export_state(&mut correction).unwrap();
+                    correction.cycle = engine.cycle().saturating_sub(5);
+                    engine.add_state(&mut correction).unwrap();
+                }
+                let mut out = [0.0; 3];
+                engine.respond(&input(n), &mut out);
+                engine.advance();
+            }
+        });
+        assert_eq!(switched, 0, "{kind:?}: switching with tails allocated");
+    }
 }
