@@ -39,6 +39,14 @@
 //! flies `continue`. Paced as fast as possible the cycle waits for `Δ` at `s`
 //! itself, so `n = s` and batch runs are deterministic.
 //!
+//! Configurations with modal tails ([`convo_engine::tail`]) switch the same
+//! way: each has its own slot of slow states, `continue` changes the slot
+//! taking the inputs (the old one evolves freely, so past inputs finish
+//! through the old slow modes), and the preparer's history keeps every
+//! slot's states driven by the inputs that left its window
+//! ([`InputHistory::with_tails`]), so `R_s` holds the tail's response to
+//! the whole flight, however long.
+//!
 //! (Exact means exact in real arithmetic: the sums are formed in another
 //! order than a run of `B` from the start, so results agree to rounding.)
 //!
@@ -307,7 +315,8 @@ impl Dynamics {
                 history_rx,
                 stop,
                 m,
-                history: InputHistory::new(m, window),
+                // With modal tails, the history also keeps their states (replay after the whole flight).
+                history: InputHistory::with_tails(m, window, library.kernels(0)),
                 jobs: Default::default(),
                 outbox: Default::default(),
                 frame: vec![0.0; m],
