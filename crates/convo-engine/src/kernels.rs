@@ -13,6 +13,11 @@
 //! The first taps are also kept packed in one short array, so that `respond`
 //! touches a few cache lines only, however long the kernels.
 //!
+//! A configuration with a modal tail ([`crate::tail`]) carries its slot of
+//! the library's tail bank ([`crate::bank`], shared by every configuration
+//! made by [`Kernels::for_configurations`]); the engine flies it beside any
+//! strategy.
+//!
 //! A `Kernels` is built off the real-time thread (it allocates); swapping it
 //! into an engine moves only pointers.
 

@@ -44,6 +44,21 @@
 //! property of the output: every pair into output `i` is stored with the same
 //! order `r_i` (see [`EngineSpec::output_order`]).
 //!
+//! ## Modal tails
+//!
+//! A set built from a model may hold each kernel as an FIR head plus the
+//! exact recursion of its slow modes ([`tail`]: `v_ij[k] = h_ij[k] + [k ≥ 1]
+//! c_ij a^(k−1) b_j`). The [`Engine`] flies the tail beside whatever
+//! strategy folds the heads ([`bank`]): `advance` steps the slow states
+//! `x_j ← a x_j + b_j F_j` after the strategy and computes their share of the
+//! next cycle, `T_i = Σ_j c_ij x_j`; `respond` adds `T_i` to the strategy's
+//! `z_i` — one addition per output, so the split of Eqs. 4–5 is kept. A
+//! library's configurations each have their own tail (a slot of a shared
+//! bank); after a `continue` switch the old slot evolves freely, so past
+//! inputs finish through the old slow modes, and the exported state holds
+//! every slot ([`switch`]). [`Kernels::tail_multiply_adds`] is the tail's
+//! cost per cycle.
+//!
 //! ## Strategies
 //!
 //! How the partial answers are kept is a [`Strategy`], flying a prepared
@@ -116,7 +131,10 @@
 //!
 //! In steady state `respond`, `advance` and the switch calls allocate nothing,
 //! take no lock and make no system call; all memory is sized when the engine
-//! (or the [`Kernels`] and [`EngineState`] handed to it) is made. Inputs must
+//! (or the [`Kernels`] and [`EngineState`] handed to it) is made. The modal
+//! tails' states are sized for every slot of the bank when the engine is
+//! made, and a switch compares the bank's pointer only (no reference count
+//! is touched on the cycle). Inputs must
 //! be finite: guarding against non-finite samples is the caller's job (the
 //! flight loop never passes one).
 
@@ -263,7 +281,8 @@ impl Engine {
     /// The engine flies the spec's modal tail beside the strategy.
     pub fn with_strategy(spec: &EngineSpec, strategy: Box<dyn Strategy>) -> Engine {
         let mut engine = Engine::assemble(spec.output_order.clone(), spec.n_inputs, strategy);
-        engine.fly_tail(Kernels::from_valid(spec).tail);
+        let bank = bank::TailBank::of(&[(spec.tail.as_ref(), &spec.output_order[..])], spec.n_inputs);
+        engine.fly_tail(bank.map(|bank| bank::TailRef { bank, slot: 0 }));
         engine
     }
 

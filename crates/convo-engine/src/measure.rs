@@ -1,6 +1,7 @@
 //! What a set costs on this machine, cycle by cycle (`convo bench`): an
 //! engine flown through a deterministic input, `respond` and `advance` each
-//! timed alone, every cycle, as the real-time loop runs them.
+//! timed alone, every cycle, as the real-time loop runs them (a modal tail's
+//! steps are in `advance`, its one addition per output in `respond`).
 //!
 //! The input is a sum of two sines per input at incommensurate frequencies
 //! plus a doublet every 500 cycles, never exactly zero, so no strategy skips

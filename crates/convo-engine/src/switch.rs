@@ -13,6 +13,10 @@
 //! * the integrator states `A_i[l]`, `l < r`: the `(l+1)`-fold running sums of
 //!   `z` up to cycle `N − 1`.
 //!
+//! * with modal tails ([`crate::bank`]), the slow states `x_s,j` of every
+//!   slot `s` of the library's bank and input `j`: the tail's memory,
+//!   `x_s,j = Σ_{K<N, K flown in s} a_s^(N−1−K)·b_s,j·F_j,K`.
+//!
 //! [`EngineState`] holds exactly this, ordered by future cycle (entry `k` is
 //! for cycle `N + k`, whatever the ring's head), so it can be exported,
 //! imported or added into any engine with the same orders and capacities.
@@ -29,7 +33,11 @@
 //! ```
 //!
 //! — past inputs finish through the old dynamics, new ones go through the new
-//! (bumpless: `G` does not jump at `S`). This needs both configurations at the
+//! (bumpless: `G` does not jump at `S`). With modal tails the switch makes the
+//! new configuration's slot the one that takes the inputs; the old slot's
+//! states evolve freely, `x ← a_old·x`, and keep adding `c_old·x`, so the
+//! old kernels' tails are finished exactly, forever (an exactly zero state
+//! costs nothing). This needs both configurations at the
 //! same integration orders (the integrators are shared) and rings long enough
 //! for the longest kernel of either: [`crate::Kernels::for_configurations`]
 //! arranges both. The swap is a pointer exchange: no allocation, O(p) checks.
@@ -46,7 +54,15 @@
 //! A_i[l] = (C^{l+1} z)_{N−1} = Σ_j Σ_{k<L} v_ij[k] · (C^{l+1} F_j)_{N−1−k}
 //! ```
 //!
-//! where `C` is the running sum. [`InputHistory`] keeps that window and the
+//! where `C` is the running sum. The tail of slot `s` needs the whole
+//! history, not a window: [`InputHistory::with_tails`] keeps *shadow* states
+//! `y_q,j(T) = Σ_{K<T} a^(T−1−K)·b_j·(C^q F_j)_K` at the window's oldest cycle
+//! `T` (advanced by every sample leaving the window, `q ≤` the highest order
+//! of an output with a tail), and the replay runs them on through the window:
+//! `x_j = y_0,j(N)` and, for an integrated output, the tail's share of the
+//! integrators is `A_i[l] += Σ_j c_ij·y_{l+1},j(N−1)` (the running sum again
+//! commutes with the convolution). Every other slot of the replayed state is
+//! zero: the new configuration has flown all along. [`InputHistory`] keeps that window and the
 //! running sums (pushing a sample is `(1 + MAX_ORDER)·m` additions, no
 //! allocation). The partial answers are a correlation of the input window
 //! with the kernels, computed by FFT: O(L log L) per pair, off the real-time
@@ -65,7 +81,8 @@
 //! 3. at any later boundary `N` the real-time thread calls
 //!    [`crate::Engine::add_state`]: `Δ` is carried from `S` to `N` by free
 //!    evolution (no input: the ring shifts and the integrators run on,
-//!    [`EngineState::advance_free`], O(C) whatever `N − S`) and added.
+//!    [`EngineState::advance_free`], O(C) whatever `N − S`; with tails the
+//!    slow states evolve too, O(N − S) tail steps while they are not zero) and added.
 //!
 //! From `N` on the engine is exactly in the state the new configuration would
 //! have after all inputs; between `S` and `N` it flew `continue`. Every step on

@@ -8,7 +8,8 @@ use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use convo_engine::{
-    Engine, EngineSpec, EngineState, Form, InputHistory, Kernels, ModalTail, PairKernel, StrategyKind, TailRow,
+    Engine, EngineSpec, EngineState, Form, InputHistory, Kernels, ModalTail, PairKernel, StrategyKind,
+    TailRow,
 };
 
 struct Counting;
@@ -197,11 +198,8 @@ fn modal_tails_and_their_switches_allocate_nothing() {
         }
     }
     // A library of two tails and a configuration without one; a history keeping tail states.
-    let specs = [
-        with_tail(spec([0, 1, 2], 1.0), 0.0),
-        with_tail(spec([0, 1, 2], -0.5), 0.02),
-        spec([0, 1, 2], 0.3),
-    ];
+    let specs =
+        [with_tail(spec([0, 1, 2], 1.0), 0.0), with_tail(spec([0, 1, 2], -0.5), 0.02), spec([0, 1, 2], 0.3)];
     for kind in [StrategyKind::Direct, PARTITIONED] {
         let mut forms = Form::for_configurations(&specs, kind).unwrap();
         let mut engine = Engine::from_form(forms.remove(0));

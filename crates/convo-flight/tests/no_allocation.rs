@@ -170,24 +170,62 @@ fn the_steady_state_cycle_allocates_nothing_even_while_switching() {
 fn the_real_time_switch_path_allocates_nothing_and_replays_exactly() {
     // Both strategies (kernels of up to 90 taps reach past the partitioned form's 64-tap head).
     for strategy in [convo_flight::EngineStrategy::Direct, convo_flight::EngineStrategy::Partitioned] {
-        switch_path(strategy);
+        switch_path(strategy, false);
+        // Configurations with their own modal tails (a replay needs the tails' whole history).
+        switch_path(strategy, true);
     }
 }
 
-fn switch_path(strategy: convo_flight::EngineStrategy) {
+/// Gives `set` a modal tail of two slow states (`a` row-major) on every
+/// pair, in stored form (`v[k] += c·a^(k−1)·b_j`, `k ≥ 1`), and adds it to
+/// the reference's physical kernels up to `len` taps (summed once for an
+/// output of order 1, as its taps are).
+fn add_tail(
+    set: &mut convo_signatures::SignatureSet,
+    pairs: &mut [PhysicalPair],
+    orders: &[u8],
+    a: [f64; 4],
+    len: usize,
+) {
+    use convo_engine::{ModalTail, TailRow};
+    let b = [0.3, -0.2, 0.1, 0.4];
+    let c = |p: &PhysicalPair| [0.5 - 0.2 * p.output as f64, 0.3 + 0.1 * p.input as f64];
+    for p in pairs.iter_mut() {
+        let (cij, mut x) = (c(p), [b[p.input], b[2 + p.input]]); // x = a^(k−1)·b_j
+        let hold = if orders[p.output] == 1 { p.w[p.w.len() - 1] } else { 0.0 };
+        p.w.resize(len, hold);
+        let mut sum = 0.0;
+        for k in 1..len {
+            let t = cij[0] * x[0] + cij[1] * x[1];
+            sum += t;
+            p.w[k] += if orders[p.output] == 1 { sum } else { t };
+            x = [a[0] * x[0] + a[1] * x[1], a[2] * x[0] + a[3] * x[1]];
+        }
+    }
+    let rows = pairs.iter().map(|p| TailRow { input: p.input, output: p.output, c: c(p).to_vec() }).collect();
+    set.tail = Some(ModalTail { n_states: 2, a: a.to_vec(), b: b.to_vec(), rows });
+}
+
+fn switch_path(strategy: convo_flight::EngineStrategy, tails: bool) {
     use convo_flight::switch::{Dynamics, Library, SwitchRequest};
     use std::sync::Arc;
     use std::time::Duration;
 
     let mut rng = Lcg(33);
     let orders = [0, 1];
-    let (pa, pb) = (random_pairs(&mut rng, 2, 2, 60), random_pairs(&mut rng, 2, 2, 90));
-    let a = make_set("A", &["a", "b"], &["x", "y"], &orders, &pa, 0.01);
-    let b = make_set("B", &["a", "b"], &["x", "y"], &orders, &pb, 0.01);
+    let (mut pa, mut pb) = (random_pairs(&mut rng, 2, 2, 60), random_pairs(&mut rng, 2, 2, 90));
+    let mut a = make_set("A", &["a", "b"], &["x", "y"], &orders, &pa, 0.01);
+    let mut b = make_set("B", &["a", "b"], &["x", "y"], &orders, &pb, 0.01);
+    let (cycles, s) = (1500, 300);
+    if tails {
+        // A's: a damped oscillation; B's: a slow pole and a pole at one (on
+        // output 1, integrated, that is a double integrator).
+        add_tail(&mut a, &mut pa, &orders, [0.99, 0.05, -0.05, 0.99], cycles);
+        add_tail(&mut b, &mut pb, &orders, [0.995, 0.01, 0.0, 1.0], cycles);
+    }
     let library = Arc::new(Library::with_strategy(vec![("A".into(), a), ("B".into(), b)], strategy).unwrap());
     // wait_for_switch = false: the real-time behaviour.
     let mut dynamics = Dynamics::new(library, 0, 4096, false);
-    let (cycles, s) = (1500, 300);
     let f: Vec<Vec<f64>> = (0..cycles).map(|_| vec![rng.next(), rng.next()]).collect();
     let mut out = vec![[0.0f64; 2]; cycles];
     let mut g = [0.0f64; 2];
