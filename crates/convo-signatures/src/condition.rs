@@ -372,11 +372,14 @@ pub fn convert_unit(
             return Err(overflow(format!("the step response of {}", set.pair_name(s)), *v));
         }
     }
+    let tail = crate::tail::scaled(set, side == Side::Input, index, kernel_factor)
+        .map_err(|v| overflow("the modal tail".into(), v))?;
     for s in &mut set.signatures {
         if touched(s) {
             s.taps.iter_mut().for_each(|t| *t *= kernel_factor);
         }
     }
+    set.tail = tail;
     let chan = match side {
         Side::Input => &mut set.inputs[index],
         Side::Output => &mut set.outputs[index],

@@ -6,7 +6,9 @@
 //! the tolerance (`PairReport::met_tolerance` false: the length cap or the end
 //! of the samples came first; see [`crate::condition`]). The size of a cut is
 //! the largest movement of the dropped tail within the horizon relative to
-//! the pair's peak, `deviation / peak`.
+//! the pair's peak, `deviation / peak`. A pair with a modal tail row
+//! ([`crate::tail`]) is never cut: its head ends where its tail's exact
+//! recursion carries on.
 
 use crate::condition::PairReport;
 use crate::SignatureSet;
@@ -15,7 +17,11 @@ use crate::SignatureSet;
 /// returns them) and of `warnings` warnings in all, or `None` when nothing
 /// was cut and nothing warned.
 pub fn summary(set: &SignatureSet, reports: &[PairReport], warnings: usize, tol: f64) -> Option<String> {
-    let cut: Vec<&PairReport> = reports.iter().filter(|r| !r.met_tolerance).collect();
+    // A pair whose slow modes are held by the set's modal tail is not cut: its tail goes on exactly.
+    let cut: Vec<&PairReport> = reports
+        .iter()
+        .filter(|r| !r.met_tolerance && crate::tail::row(set, r.input, r.output).is_none())
+        .collect();
     if cut.is_empty() && warnings == 0 {
         return None;
     }

@@ -22,6 +22,21 @@
 //!   (Eq. 5).
 //!
 //! Totals add an output's `r` integrator additions per cycle.
+//!
+//! The first line ends with the set's on-disk format version (1, or 2 for a
+//! set with a modal tail; see [`crate::io`]).
+//!
+//! **Modal tails** ([`crate::tail`]). A pair with a tail row is marked `*`
+//! after its name; its `peak` and `final` are read over the whole signature,
+//! head and tail, over its span ([`crate::tail::span`]: until the slowest
+//! mode has decayed to 10⁻¹² of its start, at most 2²⁰ cycles), so `final`
+//! is the value the slow modes settle to; `taps`, `seconds`, `bytes` and
+//! `MAC/cycle` are the FIR head's. Below the table, one line: the tail's
+//! states `n`, its rows, the eigenvalue moduli of its transition `a`
+//! (largest first; one is a pole at one, an integrator), the slowest mode's
+//! time constant `−dt / ln|λ|max` (`inf` for a pole at one), and the tail's
+//! multiply-adds per cycle besides the FIR taps, held densely:
+//! `(inputs with a row)·(n² + n) + rows·n`.
 
 use crate::SignatureSet;
 use std::fmt;
@@ -48,6 +63,23 @@ pub struct PairInspection {
     /// `8·L`.
     pub bytes: usize,
     /// Multiply-adds per cycle, `L`.
+    pub macs_per_cycle: usize,
+    /// Whether the pair has a modal tail row (`peak`, `final` include it).
+    pub tail: bool,
+}
+
+/// A set's modal tail (module doc).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TailInspection {
+    /// Slow states `n`.
+    pub states: usize,
+    /// Rows (pairs with a tail).
+    pub rows: usize,
+    /// Eigenvalue moduli of the transition, largest first.
+    pub moduli: Vec<f64>,
+    /// The slowest mode's time constant, s (infinite for a pole at one).
+    pub slowest_time_constant: f64,
+    /// Multiply-adds per cycle besides the FIR taps.
     pub macs_per_cycle: usize,
 }
 
@@ -76,6 +108,10 @@ pub struct Inspection {
     pub macs_per_second: f64,
     /// Longest kernel, seconds.
     pub longest_seconds: f64,
+    /// The on-disk format version the set is written in (1, or 2 with a tail).
+    pub format_version: u32,
+    /// The modal tail, if any.
+    pub tail: Option<TailInspection>,
 }
 
 /// Inspects a set.
@@ -86,11 +122,11 @@ pub fn inspect(set: &SignatureSet) -> Inspection {
         .map(|s| {
             let taps = s.taps.len();
             let order = set.output_order[s.output];
-            // u_r: the running sum of the stored taps; per second^r.
+            let tail = crate::tail::row(set, s.input, s.output).is_some();
+            // u_r: the running sum of the stored kernel (tail included) over its span; per second^r.
             let scale = set.dt.powi(order as i32);
             let mut acc = 0.0;
-            let h: Vec<f64> = s
-                .taps
+            let h: Vec<f64> = crate::tail::stored_kernel(set, s, set.span(s))
                 .iter()
                 .map(|t| {
                     acc += t;
@@ -114,6 +150,7 @@ pub fn inspect(set: &SignatureSet) -> Inspection {
                 final_value: h.last().copied().unwrap_or(0.0),
                 bytes: 8 * taps,
                 macs_per_cycle: taps,
+                tail,
             }
         })
         .collect();
@@ -130,6 +167,14 @@ pub fn inspect(set: &SignatureSet) -> Inspection {
         macs_per_second: total_taps as f64 / set.dt,
         longest_seconds: pairs.iter().map(|p| p.seconds).fold(0.0, f64::max),
         pairs,
+        format_version: if set.tail.is_some() { crate::FORMAT_VERSION } else { 1 },
+        tail: set.tail.as_ref().map(|t| TailInspection {
+            states: t.n_states,
+            rows: t.rows.len(),
+            moduli: crate::tail::moduli(t),
+            slowest_time_constant: crate::tail::slowest_time_constant(t, set.dt).unwrap_or(0.0),
+            macs_per_cycle: crate::tail::macs_per_cycle(t),
+        }),
     }
 }
 
@@ -160,13 +205,14 @@ impl fmt::Display for Inspection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "set {}: {} inputs, {} outputs, {} pairs, dt = {} s ({} Hz)",
+            "set {}: {} inputs, {} outputs, {} pairs, dt = {} s ({} Hz), format version {}",
             self.name,
             self.n_inputs,
             self.n_outputs,
             self.pairs.len(),
             self.dt,
-            num(1.0 / self.dt)
+            num(1.0 / self.dt),
+            self.format_version
         )?;
         let head =
             ["pair", "taps", "seconds", "order", "response", "peak", "final", "units", "bytes", "MAC/cycle"];
@@ -175,7 +221,7 @@ impl fmt::Display for Inspection {
             .iter()
             .map(|p| {
                 [
-                    p.pair.clone(),
+                    if p.tail { format!("{}*", p.pair) } else { p.pair.clone() },
                     p.taps.to_string(),
                     num(p.seconds),
                     p.order.to_string(),
@@ -234,6 +280,18 @@ impl fmt::Display for Inspection {
             num(self.macs_per_second),
             num(self.longest_seconds)
         )?;
+        if let Some(t) = &self.tail {
+            let moduli: Vec<String> = t.moduli.iter().map(|m| format!("{m:.9}")).collect();
+            writeln!(
+                f,
+                "modal tail (pairs marked *): {} states, {} rows; eigenvalue moduli {}; slowest mode's time constant {} s; {} multiply-adds per cycle besides the FIR taps",
+                t.states,
+                t.rows,
+                if moduli.is_empty() { "none".to_string() } else { moduli.join(", ") },
+                if t.slowest_time_constant.is_finite() { num(t.slowest_time_constant) } else { "inf (a pole at one)".into() },
+                t.macs_per_cycle
+            )?;
+        }
         writeln!(
             f,
             "peak and final: over the stored kernel, in the pair's units; H is the step response (final at taps·dt), dH/dt its rate for an integrated output (final: the rate it settles to)"

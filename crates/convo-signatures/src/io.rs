@@ -1,6 +1,7 @@
 //! # The set on disk
 //!
-//! One self-describing folder per set, `NAME.set/`, holding three files:
+//! One self-describing folder per set, `NAME.set/`, holding three files
+//! (four for a set with a modal tail, format version 2, below):
 //!
 //! * **`manifest.toml`** — human-readable: `format_version`, `name`, `dt`
 //!   (seconds), `[provenance]` (see [`Provenance`]), `[[inputs]]` (`name`,
@@ -21,6 +22,20 @@
 //! * **`kernels.bin`** — the fast form: every pair's taps as little-endian IEEE
 //!   754 `f64`, pairs one after another in manifest order, no header, no
 //!   padding; pair `p` occupies bytes `offset_p .. offset_p + 8·taps_p`.
+//!
+//! * **`tail.toml`** (format version 2 only) — the set's modal tail
+//!   ([`crate::tail`]): `states`, the transition `a`, one `[[b]]` column per
+//!   input and one `[[rows]]` entry per pair with a tail, channels by name,
+//!   numbers bit-exact (the layout: [`crate::tail_file`]). The manifest's
+//!   `[data]` names it, `tail = "tail.toml"`, with its CRC-32, `tail_crc32`.
+//!   A set with a tail is written as `format_version = 2`; a set without one
+//!   is written as `format_version = 1`, byte for byte as before tails. A
+//!   version-1 manifest that names a tail, a version-2 one that names none,
+//!   a missing `tail.toml`, one that does not match its checksum (it is the
+//!   tail's only copy: a damaged one cannot be told from an edited one; if
+//!   you edited it on purpose, put the CRC-32 the error shows into
+//!   `data.tail_crc32`) and every malformed one are refused, naming the file
+//!   and the key.
 //!
 //! ## Which data file is read
 //!
@@ -61,10 +76,12 @@
 
 //! ## Versions
 //!
-//! [`FORMAT_VERSION`] is written into every manifest; this version reads every
-//! earlier one (only version 1 exists) and refuses newer ones with an error
-//! asking for a newer convo.
+//! `format_version` is written into every manifest: 1 for a set without a
+//! tail, 2 ([`FORMAT_VERSION`]) for one with a tail. This version reads
+//! both and refuses newer ones with an error asking for a newer convo.
 
+use crate::tail_file;
+pub use crate::tail_file::TAIL_TOML;
 use crate::{Channel, Provenance, Signature, SignatureSet, FORMAT_VERSION};
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -107,7 +124,7 @@ fn os(path: &Path) -> impl FnOnce(std::io::Error) -> IoError + '_ {
     move |cause| IoError::Os { path: path.to_path_buf(), cause }
 }
 
-/// The manifest as written (format version 1).
+/// The manifest as written (format versions 1 and 2).
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Manifest {
@@ -151,6 +168,11 @@ struct DataFiles {
     bin_crc32: Option<u32>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     bin_bytes: Option<u64>,
+    /// Format version 2: the modal tail's file and its CRC-32.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tail: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tail_crc32: Option<u32>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -277,7 +299,38 @@ pub fn load_with_notes(path: impl AsRef<Path>) -> Result<Loaded, IoError> {
     for (s, t) in set.signatures.iter_mut().zip(taps) {
         s.taps = t;
     }
+    if let (Some(file), Some(crc)) = (&m.data.tail, m.data.tail_crc32) {
+        set.tail = Some(load_tail(&dir.join(file), crc, &set)?);
+    }
     Ok(Loaded { set, notes, mismatch })
+}
+
+/// Reads and checks the tail file `path` (format version 2, module doc).
+fn load_tail(path: &Path, crc: u32, set: &SignatureSet) -> Result<convo_engine::ModalTail, IoError> {
+    let data_err = |message: String| IoError::Data { path: path.to_path_buf(), message };
+    let Some(bytes) = read_if_present(path)? else {
+        return Err(data_err(format!(
+            "missing: the set's modal tail (its slow modes) is in it, named by data.tail in {MANIFEST}; restore it from a backup or build the set again"
+        )));
+    };
+    let found = crc32fast::hash(&bytes);
+    if found != crc {
+        return Err(data_err(format!(
+            "checksum {found} does not match data.tail_crc32 = {crc} in {MANIFEST}: the file is damaged or was edited; restore it (or build the set again), or, if you edited it on purpose, set data.tail_crc32 = {found}"
+        )));
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        data_err(format!("byte {} is not UTF-8 text; restore the file", e.utf8_error().valid_up_to()))
+    })?;
+    let tail = tail_file::read(path, &text, set)?;
+    // What the engine checks too (sizes, duplicates), named for this file.
+    let spec = set.engine_spec();
+    if let Err(e) = tail.validate(spec.n_inputs, spec.n_outputs, |j, i| {
+        set.signatures.iter().any(|s| (s.input, s.output) == (j, i))
+    }) {
+        return Err(data_err(e.to_string()));
+    }
+    Ok(tail)
 }
 
 /// How the taps read from an edited `kernels.csv` differ from the binary's:
@@ -367,7 +420,28 @@ fn manifest_to_set(path: &Path, m: &Manifest) -> Result<SignatureSet, IoError> {
             ));
         }
     }
-    for (key, name) in [("data.csv", Some(&m.data.csv)), ("data.bin", m.data.bin.as_ref())] {
+    match (m.format_version, &m.data.tail) {
+        (1, Some(_)) => {
+            return err(
+                "key `data.tail` names a modal tail, which format version 1 does not hold; a set with a tail is `format_version = 2`"
+                    .into(),
+            )
+        }
+        (v, None) if v >= 2 => {
+            return err(format!(
+                "key `data.tail` is missing: format version {v} is a set with a modal tail (`tail = \"{TAIL_TOML}\"` and `tail_crc32`); restore the line, or the set"
+            ))
+        }
+        _ => {}
+    }
+    if m.data.tail.is_some() && m.data.tail_crc32.is_none() {
+        return err("key `data.tail` needs `data.tail_crc32` beside it".into());
+    }
+    for (key, name) in [
+        ("data.csv", Some(&m.data.csv)),
+        ("data.bin", m.data.bin.as_ref()),
+        ("data.tail", m.data.tail.as_ref()),
+    ] {
         if let Some(n) = name {
             if n.is_empty() || n.contains(['/', '\\']) || n == ".." || n == "." {
                 return err(format!("key `{key}` = {n:?} must be a plain file name inside the set folder"));
@@ -625,6 +699,9 @@ fn validate(set: &SignatureSet) -> Result<(), IoError> {
         };
         return invalid(format!("{e}{pair}"));
     }
+    if let Some(why) = set.tail.as_ref().and_then(crate::tail::unstable) {
+        return invalid(why);
+    }
     Ok(())
 }
 
@@ -652,7 +729,7 @@ pub fn set_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
     let text = fs::read_to_string(&mpath)
         .map_err(|_| format!("it has no readable {MANIFEST}: it is not a signature set"))?;
     toml::from_str::<Manifest>(&text).map_err(|_| format!("its {MANIFEST} is not a convo set manifest"))?;
-    Ok([MANIFEST, KERNELS_CSV, KERNELS_BIN].iter().map(PathBuf::from).collect())
+    Ok([MANIFEST, KERNELS_CSV, KERNELS_BIN, TAIL_TOML].iter().map(PathBuf::from).collect())
 }
 
 fn files_err(e: convo_files::FilesError) -> IoError {
@@ -702,8 +779,10 @@ fn write_files(set: &SignatureSet, dir: &Path) -> Result<(), IoError> {
             p
         })
         .collect();
+    let tail = set.tail.as_ref().map(|t| tail_file::write(set, t));
     let manifest = Manifest {
-        format_version: FORMAT_VERSION as i64,
+        // A set without a tail is written as before tails existed (module doc).
+        format_version: if tail.is_some() { FORMAT_VERSION as i64 } else { 1 },
         name: set.name.clone(),
         dt: set.dt,
         provenance: set.provenance.clone(),
@@ -726,6 +805,8 @@ fn write_files(set: &SignatureSet, dir: &Path) -> Result<(), IoError> {
             bin: Some(KERNELS_BIN.into()),
             bin_crc32: Some(crc32fast::hash(&bin)),
             bin_bytes: Some(bin.len() as u64),
+            tail: tail.as_ref().map(|_| TAIL_TOML.into()),
+            tail_crc32: tail.as_ref().map(|t| crc32fast::hash(t.as_bytes())),
         },
         pairs,
     };
@@ -735,6 +816,9 @@ fn write_files(set: &SignatureSet, dir: &Path) -> Result<(), IoError> {
     })?;
     write_synced(&dir.join(KERNELS_BIN), &bin)?;
     write_synced(&dir.join(KERNELS_CSV), csv.as_bytes())?;
+    if let Some(t) = &tail {
+        write_synced(&dir.join(TAIL_TOML), t.as_bytes())?;
+    }
     write_synced(&dir.join(MANIFEST), text.as_bytes())
 }
 

@@ -25,6 +25,9 @@
 //!   fine spacing), resampled to the cycle with a reported error.
 //! * [`library`] — a baseline set and named configurations overriding some
 //!   of its pairs; validation and resolution to full sets.
+//! * [`tail`] — a set's modal tail (the exact recursion of its slow modes
+//!   beyond the FIR heads): the one evaluation of a pair's whole stored
+//!   kernel, its span, its modes, unit scaling and block-diagonal merges.
 
 pub mod condition;
 mod csv_cell;
@@ -35,14 +38,17 @@ pub mod io;
 pub mod library;
 pub mod series;
 pub mod simulate;
+pub mod tail;
+pub mod tail_file;
 
 use convo_engine::{EngineSpec, ModalTail, PairKernel};
 pub use csv_cell::CsvError;
 use serde::{Deserialize, Serialize};
 
-/// The version of the on-disk format this crate writes. Every earlier
-/// version stays readable.
-pub const FORMAT_VERSION: u32 = 1;
+/// The newest version of the on-disk format this crate writes: 2 for a set
+/// with a modal tail, 1 (byte for byte as before tails) for one without
+/// ([`io`]). Every earlier version stays readable.
+pub const FORMAT_VERSION: u32 = 2;
 
 /// An input or output channel of a set.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -184,12 +190,15 @@ impl SignatureSet {
     }
 
     /// The pair's step response on the grid, `H((k+1)·dt)` for
-    /// `k = 0 … taps + n_extra − 1`: the stored taps summed `r + 1` times.
-    /// For `r = 0` the response stays at its final value after the kernel;
-    /// for integrated outputs it goes on growing as the integrators dictate.
+    /// `k = 0 … taps + n_extra − 1`: the stored kernel — the taps and, for a
+    /// pair with a modal tail, the tail's values ([`tail::stored_kernel`]) —
+    /// summed `r + 1` times. Without a tail, for `r = 0` the response stays
+    /// at its final value after the kernel; for integrated outputs it goes
+    /// on growing as the integrators dictate. Read a pair with a tail over
+    /// [`SignatureSet::span`] to see its slow modes settle.
     pub fn step_response(&self, s: &Signature, n_extra: usize) -> Vec<f64> {
         let r = self.output_order[s.output] as usize;
-        let mut v: Vec<f64> = s.taps.iter().copied().chain(std::iter::repeat_n(0.0, n_extra)).collect();
+        let mut v = tail::stored_kernel(self, s, s.taps.len() + n_extra);
         for _ in 0..=r {
             let mut acc = 0.0;
             for x in v.iter_mut() {
@@ -198,5 +207,11 @@ impl SignatureSet {
             }
         }
         v
+    }
+
+    /// The cycles over which the pair is read: its taps, or for a pair with
+    /// a modal tail the tail's span too ([`tail::span`]).
+    pub fn span(&self, s: &Signature) -> usize {
+        tail::span(self, s)
     }
 }

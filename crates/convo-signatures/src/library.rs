@@ -47,6 +47,15 @@
 //! Channels of a configuration's set that no pair of it uses are not checked
 //! (they play no part in the resolved set).
 //!
+//! **Modal tails** ([`crate::tail`]). A configuration's set may hold a tail
+//! of its own (its rows are for its own pairs; the set's loader checks its
+//! sizes and channels). One more rule: a pair with a tail row — the
+//! baseline's, kept, or the configuration's — must already be held at its
+//! output's order in the resolved set (below): differencing a recursion
+//! `c·a^(k−1)·b_j` once more is not of that form without inverting `a`, so
+//! such a configuration is refused, saying to build it at the baseline's
+//! order.
+//!
 //! Each problem is a [`LibraryError`] naming the configuration and the pair.
 //!
 //! ## Making one
@@ -74,6 +83,19 @@
 //! summing `r'` times the `(r'−r)`-fold difference of `v` gives back the sum
 //! of `v` `r` times (up to floating-point rounding in the differences). Pairs
 //! already at the resolved order are untouched.
+//!
+//! **Modal tails.** A configuration overriding a pair replaces it *whole*:
+//! its FIR head and its tail. The resolved set's tail is the block-diagonal
+//! merge ([`crate::tail::block_diagonal`]) of the baseline's slow block,
+//! keeping the rows of the pairs the configuration does not override, and
+//! the configuration's own tail, with the rows of its pairs (its `b` columns
+//! placed at the baseline's inputs of the same names, zero for inputs it
+//! does not have). Each block keeps its own states, so every pair's kernel
+//! is exactly the one of the set it came from; a block left without rows
+//! adds no states, and with no rows at all the resolved set has no tail.
+//! `library add` takes the tail rows of the pairs it takes (the new
+//! configuration's set keeps the source's `a` and its inputs' columns of
+//! `b`).
 //!
 //! **Provenance.** The resolved set's provenance says which pairs came from
 //! the configuration (and its source) and which from the baseline, records
@@ -128,6 +150,8 @@ pub enum LibraryError {
     Unit { library: String, config: String, pair: String, detail: String },
     #[error("library {library}, configuration {config}, pair {pair}: {detail}")]
     Trim { library: String, config: String, pair: String, detail: String },
+    #[error("library {library}, configuration {config}, pair {pair}: {detail}")]
+    Tail { library: String, config: String, pair: String, detail: String },
     #[error("library {library}: {message}")]
     Invalid { library: String, message: String },
     #[error("cannot write the set: {0}")]
@@ -515,7 +539,12 @@ fn differs(baseline: &SignatureSet, from: &SignatureSet, s: &Signature, relative
     let Some(b) = baseline.find(i, o) else { return true };
     let (rf, rb) = (from.output_order[s.output], baseline.output_order[b.output]);
     let r = rf.max(rb);
-    let (x, y) = (raise(&s.taps, r - rf), raise(&b.taps, r - rb));
+    // The whole stored kernels, tails included, over the longer span (crate::tail).
+    let n = from.span(s).max(baseline.span(b));
+    let (x, y) = (
+        raise(&crate::tail::stored_kernel(from, s, n), r - rf),
+        raise(&crate::tail::stored_kernel(baseline, b, n), r - rb),
+    );
     // u_r: running sums of the stored taps, held after the kernel.
     let n = x.len().max(y.len());
     let (mut ux, mut uy, mut peak, mut gap) = (0.0, 0.0, 0.0f64, 0.0f64);
@@ -540,6 +569,20 @@ fn subset(from: &SignatureSet, chosen: &[&Signature], config: &str, from_origin:
         chosen.iter().map(|s| from.pair_name(s)).collect::<Vec<_>>().join(", "),
         from.name
     ));
+    let tail = from.tail.as_ref().and_then(|t| {
+        let rows = chosen
+            .iter()
+            .filter_map(|s| crate::tail::row(from, s.input, s.output))
+            .map(|r| convo_engine::TailRow {
+                input: used_in.iter().position(|&j| j == r.input).expect("used"),
+                output: used_out.iter().position(|&i| i == r.output).expect("used"),
+                c: r.c.clone(),
+            })
+            .collect();
+        let source_input = used_in.iter().map(|&j| Some(j)).collect();
+        let block = crate::tail::Block { tail: t, n_inputs: from.inputs.len(), source_input, rows };
+        crate::tail::block_diagonal(&[block], used_in.len())
+    });
     SignatureSet {
         name: config.to_string(),
         dt: from.dt,
@@ -555,7 +598,7 @@ fn subset(from: &SignatureSet, chosen: &[&Signature], config: &str, from_origin:
             })
             .collect(),
         provenance,
-        tail: None,
+        tail,
     }
 }
 
@@ -587,6 +630,19 @@ fn check_configuration(library: &str, baseline: &SignatureSet, c: &Configuration
             ("input", &o.inputs[s.input], &baseline.inputs),
             ("output", &o.outputs[s.output], &baseline.outputs),
         ];
+        let resolved_order = resolved_order(baseline, o, s.output);
+        let held = o.output_order[s.output];
+        if crate::tail::row(o, s.input, s.output).is_some() && held < resolved_order {
+            let detail = format!(
+                "has a modal tail at order {held}, but its output is held at order {resolved_order} in the baseline; build the configuration's set at order {resolved_order}"
+            );
+            problems.push(LibraryError::Tail {
+                library: library.clone(),
+                config: config.clone(),
+                pair: pair.clone(),
+                detail,
+            });
+        }
         for (side, ch, base) in sides {
             let b = base.iter().find(|b| b.name == ch.name).expect("pair found in the baseline");
             let (library, config, pair) = (library.clone(), config.clone(), pair.clone());
@@ -605,7 +661,46 @@ fn check_configuration(library: &str, baseline: &SignatureSet, c: &Configuration
             }
         }
     }
+    // The baseline's tailed pairs kept as they are: their outputs must not be raised.
+    for b in &baseline.signatures {
+        let (i, out) = (&baseline.inputs[b.input].name, &baseline.outputs[b.output].name);
+        let overridden = o.find(i, out).is_some();
+        let raised = o
+            .signatures
+            .iter()
+            .filter(|s| &o.outputs[s.output].name == out)
+            .map(|s| o.output_order[s.output])
+            .max();
+        if let Some(r) = raised.filter(|&r| r > baseline.output_order[b.output]) {
+            if !overridden && crate::tail::row(baseline, b.input, b.output).is_some() {
+                problems.push(LibraryError::Tail {
+                    library: library.to_string(),
+                    config: c.name.clone(),
+                    pair: baseline.pair_name(b),
+                    detail: format!(
+                        "the baseline's pair has a modal tail at order {}, and the configuration raises output {out} to order {r}, which a tail cannot follow exactly; build the configuration's set at order {}",
+                        baseline.output_order[b.output], baseline.output_order[b.output]
+                    ),
+                });
+            }
+        }
+    }
     problems
+}
+
+/// The order of the baseline's output `output` of `o` (by name) in a
+/// configuration overriding `o`'s pairs: the largest of the baseline's and
+/// the configuration's orders for it.
+fn resolved_order(baseline: &SignatureSet, o: &SignatureSet, output: usize) -> u8 {
+    let name = &o.outputs[output].name;
+    let base = baseline.output_index(name).map_or(0, |i| baseline.output_order[i]);
+    let over = o
+        .signatures
+        .iter()
+        .filter(|s| &o.outputs[s.output].name == name)
+        .map(|s| o.output_order[s.output])
+        .max();
+    base.max(over.unwrap_or(0))
 }
 
 /// The full set of a valid configuration (module doc, *Resolving*).
@@ -677,6 +772,14 @@ fn resolve(library: &str, dir: &Path, baseline: &SignatureSet, c: &Configuration
     );
     steps.extend(baseline.provenance.steps.iter().map(|s| format!("baseline: {s}")));
     steps.extend(o.provenance.steps.iter().map(|s| format!("{}: {s}", c.name)));
+    let tail = merged_tail(baseline, o, &overriding);
+    if let Some(t) = &tail {
+        steps.push(format!(
+            "modal tail: {} slow state(s), {} row(s) (the baseline's rows of the pairs it keeps, the configuration's of its own; block-diagonal, exact)",
+            t.n_states,
+            t.rows.len()
+        ));
+    }
     let warnings = baseline
         .provenance
         .warnings
@@ -698,6 +801,46 @@ fn resolve(library: &str, dir: &Path, baseline: &SignatureSet, c: &Configuration
             warnings,
             ..Provenance::made_now(format!("library {library}, configuration {}: {}", c.name, c.description))
         },
-        tail: None,
+        tail,
     }
+}
+
+/// The resolved set's tail (module doc, *Resolving*): the baseline's block
+/// with the rows of the pairs not overridden, the configuration's with its own.
+fn merged_tail(
+    baseline: &SignatureSet,
+    o: &SignatureSet,
+    overriding: &[Option<&Signature>],
+) -> Option<convo_engine::ModalTail> {
+    let m = baseline.inputs.len();
+    let mut blocks = Vec::new();
+    if let Some(t) = &baseline.tail {
+        let rows = baseline
+            .signatures
+            .iter()
+            .zip(overriding)
+            .filter(|(_, over)| over.is_none())
+            .filter_map(|(b, _)| crate::tail::row(baseline, b.input, b.output).cloned())
+            .collect();
+        blocks.push(crate::tail::Block {
+            tail: t,
+            n_inputs: m,
+            source_input: (0..m).map(Some).collect(),
+            rows,
+        });
+    }
+    if let Some(t) = &o.tail {
+        let rows = baseline
+            .signatures
+            .iter()
+            .zip(overriding)
+            .filter_map(|(b, over)| {
+                let r = crate::tail::row(o, over.as_ref()?.input, over.as_ref()?.output)?;
+                Some(convo_engine::TailRow { input: b.input, output: b.output, c: r.c.clone() })
+            })
+            .collect();
+        let source_input = baseline.inputs.iter().map(|c| o.input_index(&c.name)).collect();
+        blocks.push(crate::tail::Block { tail: t, n_inputs: o.inputs.len(), source_input, rows });
+    }
+    crate::tail::block_diagonal(&blocks, m)
 }
