@@ -17,11 +17,12 @@
 //! **Span.** A tail never ends; where a finite horizon is needed (a plot, a
 //! peak, an edit that turns the tail into taps) the pair is read over its
 //! [`span`]: the head, or for a pair with a tail the cycles until the
-//! slowest mode has decayed to [`SPAN_REMAINDER`] of its start,
-//! `ln(SPAN_REMAINDER) / ln ρ` with `ρ` the largest eigenvalue modulus of
-//! `a` (plus `n` cycles and a quarter for the polynomial factor of repeated
-//! modes), at most [`MAX_SPAN`] cycles (a pole at one never decays: its span
-//! is the cap).
+//! slowest decaying mode has decayed to [`SPAN_REMAINDER`] of its start,
+//! `1.25·ln(SPAN_REMAINDER) / ln ρ + n + 1` with `ρ` the largest eigenvalue
+//! modulus of `a` below one (the quarter and `n` for the polynomial factor
+//! of repeated modes), at most [`MAX_SPAN`] cycles. A pole at one
+//! ([`POLE_AT_ONE`]) never decays and takes no part: what it adds (a
+//! constant, a ramp) looks the same over any span.
 //!
 //! **Reshaping.** The tail is kept exact under every change that is linear
 //! in it: a unit conversion scales the rows `c` of an output, or the column
@@ -38,6 +39,10 @@ pub const SPAN_REMAINDER: f64 = 1e-12;
 
 /// The longest [`span`] of a pair with a tail, cycles (2²⁰: 2.4 h at 120 Hz).
 pub const MAX_SPAN: usize = 1 << 20;
+
+/// An eigenvalue of at least this modulus is a pole at one (an integrator):
+/// it never decays.
+pub const POLE_AT_ONE: f64 = 1.0 - 1e-12;
 
 /// The largest modulus a tail's eigenvalue may have: one (a pole at one,
 /// an integrator) to rounding.
@@ -94,15 +99,13 @@ pub fn moduli(tail: &ModalTail) -> Vec<f64> {
 /// for a pole at one (`ρ ≥ 1` to rounding), `None` for a tail without states.
 pub fn slowest_time_constant(tail: &ModalTail, dt: f64) -> Option<f64> {
     let rho = *moduli(tail).first()?;
-    Some(if rho >= 1.0 - 1e-15 { f64::INFINITY } else { -dt / rho.ln() })
+    Some(if rho >= POLE_AT_ONE { f64::INFINITY } else { -dt / rho.ln() })
 }
 
 /// The cycles over which a tail's modes are read (module doc, *Span*).
 pub fn tail_span(tail: &ModalTail) -> usize {
-    let Some(&rho) = moduli(tail).first() else { return 0 };
-    if rho >= 1.0 - 1e-15 {
-        return MAX_SPAN;
-    }
+    // Poles at one never decay: the span is the decaying modes'.
+    let rho = moduli(tail).into_iter().find(|&m| m < POLE_AT_ONE).unwrap_or(0.0);
     if rho <= 0.0 {
         return tail.n_states + 1;
     }
