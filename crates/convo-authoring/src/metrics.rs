@@ -43,8 +43,10 @@ pub fn is_attitude(set: &SignatureSet, output: usize) -> bool {
 /// The metrics of pair `s` of `set`.
 pub fn pair_metrics(config: &str, set: &SignatureSet, s: &Signature) -> PairMetrics {
     let order = set.output_order[s.output];
+    // Over the pair's whole span: a modal tail's slow modes included (convo_signatures::tail).
+    let span = set.span(s);
     let step = if order == 0 {
-        let extra = (s.taps.len() / 4).max(10);
+        let extra = span - s.taps.len() + (span / 4).max(10);
         step_features(&set.step_response(s, extra), set.dt)
     } else {
         StepFeatures::default()
@@ -55,7 +57,8 @@ pub fn pair_metrics(config: &str, set: &SignatureSet, s: &Signature) -> PairMetr
         unit: format!("{} / {}", set.outputs[s.output].unit, set.inputs[s.input].unit),
         order,
         step,
-        bandwidth: is_attitude(set, s.output).then(|| bandwidth(&s.taps, order, set.dt)),
+        bandwidth: is_attitude(set, s.output)
+            .then(|| bandwidth(&convo_signatures::tail::stored_kernel(set, s, span), order, set.dt)),
     }
 }
 

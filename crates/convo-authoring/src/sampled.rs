@@ -18,6 +18,22 @@
 //! existing set, at the output's integration order (the other pairs are kept
 //! bit for bit); a step response that needs a higher order than the output
 //! holds is refused with what to do.
+//!
+//! **Modal tails** (`convo_signatures::tail`). A pair of a set built from a
+//! model may hold its slow modes as an exact recursion beside its taps.
+//! [`scale_pair`] keeps it exact: the taps and the pair's tail row `c` are
+//! both multiplied (the response is linear in them). Every other edit
+//! (stretch, delay, blend, splice, smooth, a drawn shape) cannot keep a
+//! recursion exact, so the pair's tail is *materialized*: its step response
+//! is read over [`edit_horizon`] — the pair's span (until its slowest
+//! decaying mode is down to 10⁻¹² of its start) and a quarter more — the
+//! edit is made on it, and [`replace_pair`] conditions the result into FIR
+//! taps to the set's tolerance and drops the pair's tail row; the
+//! provenance says so, with the conditioning's report (its cut, if the
+//! tolerance was not met, is a warning). A tail whose response does not
+//! settle (a pole at one reaching the pair) cannot be held by taps: the
+//! edit is refused saying so ([`SampleError::TailNeverSettles`]; [`pair_step`]
+//! checks it with `convo_signatures::tail::settles`).
 
 use convo_signatures::condition::{condition, ConditionOptions, SampledPair};
 use convo_signatures::{Channel, Provenance, SignatureSet};
@@ -50,6 +66,12 @@ pub enum SampleError {
         pair: String,
         /// Its pairs.
         valid: String,
+    },
+    /// An edit read a pair whose modal tail never settles (module doc).
+    #[error("pair {pair}: its modal tail holds a pole at one (an integrator) that reaches it, so its response never settles and no FIR taps can hold it after this edit; only --scale keeps such a pair exact — scale it, or make the change in the model and build the set again")]
+    TailNeverSettles {
+        /// The pair.
+        pair: String,
     },
     /// The new step response needs a higher integration order than its output.
     #[error("pair {pair}: the new step response needs integration order {needed}, but output {output} is held at order {held}; give a response that settles (order {held}) or rebuild the set")]
@@ -102,10 +124,50 @@ pub fn step_set(
     Ok(c.into_set(name, provenance))
 }
 
+/// The cycles an edit of pair `pair` reads its step response over: its span
+/// (the taps, or with a modal tail the tail's span too) and a quarter more,
+/// at least 10 cycles more (module doc), at most [`MAX_CYCLES`].
+pub fn edit_horizon(set: &SignatureSet, pair: &str) -> Result<usize, SampleError> {
+    let s = find(set, pair)?;
+    let span = set.span(s);
+    let n = span + (span / 4).max(10);
+    if n as f64 > MAX_CYCLES {
+        return Err(SampleError::TooLong { seconds: n as f64 * set.dt, dt: set.dt, cycles: n as f64 });
+    }
+    Ok(n)
+}
+
+/// `set` with pair `pair` scaled by `c` exactly: its taps and, if it has
+/// one, its modal tail row (module doc); `line` is recorded in the provenance.
+pub fn scale_pair(set: &SignatureSet, pair: &str, c: f64, line: String) -> Result<SignatureSet, SampleError> {
+    let s = find(set, pair)?;
+    let (input, output) = (s.input, s.output);
+    let mut out = set.clone();
+    let scaled = |v: &mut Vec<f64>| v.iter_mut().for_each(|x| *x *= c);
+    if let Some(sig) = out.signatures.iter_mut().find(|x| (x.input, x.output) == (input, output)) {
+        scaled(&mut sig.taps);
+    }
+    if let Some(r) =
+        out.tail.as_mut().and_then(|t| t.rows.iter_mut().find(|r| (r.input, r.output) == (input, output)))
+    {
+        scaled(&mut r.c);
+        out.provenance.steps.push(format!("{line} (exact: the taps and the modal tail's row × {c})"));
+    } else {
+        out.provenance.steps.push(format!("{line} (exact: the taps × {c})"));
+    }
+    Ok(out)
+}
+
 /// The pair's step response `H((k+1)·dt)` over `n` cycles (held or growing
 /// after its kernel as the engine holds it).
+///
+/// Refused for a pair whose modal tail never settles (module doc): the
+/// response read is for an edit, which would have to cut it.
 pub fn pair_step(set: &SignatureSet, pair: &str, n: usize) -> Result<Vec<f64>, SampleError> {
     let s = find(set, pair)?;
+    if !convo_signatures::tail::settles(set, s) {
+        return Err(SampleError::TailNeverSettles { pair: pair.to_string() });
+    }
     let mut h = set.step_response(s, n.saturating_sub(s.taps.len()));
     h.truncate(n);
     Ok(h)
@@ -159,6 +221,20 @@ pub fn replace_pair(
     // way of removing a pair's effect while keeping the pair).
     out.signatures[index].taps = c.signatures.into_iter().next().map_or(vec![0.0], |sig| sig.taps);
     out.provenance.steps.push(step_line);
+    // The new response is the whole pair: its modal tail row, if any, goes (module doc).
+    if let Some(t) = out.tail.as_mut() {
+        let before = t.rows.len();
+        t.rows.retain(|r| (r.input, r.output) != (s.input, s.output));
+        if t.rows.len() < before {
+            out.provenance.steps.push(format!(
+                "{pair}: its modal tail (the exact recursion of its slow modes) was materialized into FIR taps: read over {} cycles, to 1e-12 of its slowest decaying mode, then conditioned to tolerance {tol:e} (below); the tail row is dropped",
+                step.len()
+            ));
+        }
+        if t.rows.is_empty() {
+            out.tail = None;
+        }
+    }
     out.provenance.steps.extend(c.steps.into_iter().map(|l| format!("{pair}: {l}")));
     out.provenance.warnings.extend(c.warnings);
     Ok(out)

@@ -171,7 +171,8 @@ impl Editor {
             .and_then(|(i, o)| base.find(i, o))
             .ok_or_else(|| EditorError(format!("configuration {} has no pair {}", r.config, r.pair)))?;
         let dt = base.dt;
-        let base_n = s.taps.len() + (s.taps.len() / 4).max(10);
+        // Over the pair's whole span, a modal tail's slow modes included.
+        let base_n = base.span(s) + (base.span(s) / 4).max(10);
         let (step, knots, what) = match &r.shape {
             ShapeSpec::Knots { knots } => {
                 if knots.len() > MAX_POINTS {
@@ -220,7 +221,11 @@ impl Editor {
         let (i, o) = r.pair.split_once("->").expect("checked");
         let sb = base.find(i, o).expect("checked");
         let se = edited.find(i, o).expect("checked");
-        let n = [sb, se].iter().map(|s| s.taps.len() + (s.taps.len() / 4).max(10)).max().unwrap_or(1);
+        let n = [(&base, sb), (&edited, se)]
+            .iter()
+            .map(|(set, s)| set.span(s) + (set.span(s) / 4).max(10))
+            .max()
+            .unwrap_or(1);
         let curves = |set: &SignatureSet, s: &convo_signatures::Signature| {
             let mut h = set.step_response(s, n.saturating_sub(s.taps.len()));
             h.truncate(n);

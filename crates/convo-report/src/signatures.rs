@@ -231,7 +231,8 @@ fn pair_figure(
         found.push((set, s));
     }
     // Every configuration over the longest kernel's span (in cycles of its own dt).
-    let span = found.iter().map(|(set, s)| s.taps.len() as f64 * set.dt).fold(0.0, f64::max);
+    // A pair's span: its taps, or with a modal tail the tail's slow modes too (convo_signatures::tail).
+    let span = found.iter().map(|(set, s)| set.span(s) as f64 * set.dt).fold(0.0, f64::max);
     let curves: Vec<PairResponses> = found
         .iter()
         .map(|&(set, s)| {
@@ -259,7 +260,8 @@ fn pair_figure(
         .map(|&(set, s)| {
             if set.output_order[s.output] == 0 && opts.marks {
                 // Past the kernel as the engine holds it, as `convo metrics` measures.
-                step_features(&set.step_response(s, (s.taps.len() / 4).max(10)), set.dt)
+                let span = set.span(s);
+                step_features(&set.step_response(s, span - s.taps.len() + (span / 4).max(10)), set.dt)
             } else {
                 StepFeatures::default()
             }

@@ -32,7 +32,7 @@
 //! another block's modes).
 
 use crate::{Signature, SignatureSet};
-use convo_engine::{ModalTail, TailRow};
+pub use convo_engine::{ModalTail, TailRow};
 
 /// The decay that ends a tail's [`span`]: `10⁻¹²` of the slowest mode's start.
 pub const SPAN_REMAINDER: f64 = 1e-12;
@@ -124,6 +124,20 @@ pub fn span(set: &SignatureSet, s: &Signature) -> usize {
         (Some(t), Some(_)) => s.taps.len().max(tail_span(t) + 1),
         _ => s.taps.len(),
     }
+}
+
+/// Whether pair `s`'s tail part settles over its span: its last value is
+/// below `10⁻⁹` of its largest (a pair without a tail row settles). A pole
+/// at one reaching the pair never does: no FIR head can hold it.
+pub fn settles(set: &SignatureSet, s: &Signature) -> bool {
+    if row(set, s.input, s.output).is_none() {
+        return true;
+    }
+    let n = span(set, s).max(2);
+    let head = Signature { taps: vec![0.0], ..s.clone() };
+    let v = stored_kernel(set, &head, n);
+    let peak = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    v[n - 1].abs() <= 1e-9 * peak
 }
 
 /// A problem with the stability of the tail, if any: a mode that grows.

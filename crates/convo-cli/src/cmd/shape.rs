@@ -6,7 +6,7 @@
 use convo_authoring::adverse::Adverse;
 use convo_authoring::edit;
 use convo_authoring::jerk::{parse_segment, JerkShape};
-use convo_authoring::sampled::{horizon, pair_step, replace_pair, step_set};
+use convo_authoring::sampled::{edit_horizon, horizon, pair_step, replace_pair, scale_pair, step_set};
 use convo_signatures::library::{Library, Pick};
 use convo_signatures::{io, Channel, Provenance, SignatureSet};
 use std::path::{Path, PathBuf};
@@ -164,7 +164,18 @@ pub fn run(a: Args) -> super::Result {
         } => {
             let set = load(&source, &config)?;
             let s = set_pair(&set, &pair)?;
-            let n = s.taps.len() + (s.taps.len() / 4).max(10);
+            let tailed = convo_signatures::tail::row(&set, s.input, s.output).is_some();
+            let others =
+                [stretch.is_some(), delay.is_some(), blend.is_some(), splice.is_some(), smooth.is_some()];
+            if let (Some(c), true, false) = (scale, tailed, others.contains(&true)) {
+                // Exact on a pair with a modal tail: its taps and its tail row (convo_authoring::sampled).
+                edit::scale(&[], c)?;
+                let line = format!("edit {pair} of {} ({config}): scale × {c}", source.display());
+                let edited = scale_pair(&set, &pair, c, line.clone())?;
+                return deliver(&edited, &pair, &to, &line);
+            }
+            // Over the pair's whole span, a modal tail's slow modes included (convo_authoring::sampled).
+            let n = edit_horizon(&set, &pair)?;
             let h = pair_step(&set, &pair, n)?;
             let other = || -> Result<Vec<f64>, Box<dyn std::error::Error>> {
                 let path = with.as_ref().expect("clap requires --with");
@@ -179,8 +190,8 @@ pub fn run(a: Args) -> super::Result {
                     )
                     .into());
                 }
-                let m = set_pair(&o, &pair)?.taps.len();
-                Ok(pair_step(&o, &pair, n.max(m + (m / 4).max(10)))?)
+                set_pair(&o, &pair)?;
+                Ok(pair_step(&o, &pair, n.max(edit_horizon(&o, &pair)?))?)
             };
             let chosen = [
                 scale.is_some(),
