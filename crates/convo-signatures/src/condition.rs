@@ -47,17 +47,32 @@
 //! deviation `d` of `u_r` kept from the cut on moves the output by at most
 //! `d·k` after `k` cycles for `r = 1`, `d·k(k+1)/2` for `r = 2`.)
 //!
-//! **Truncation.** Keeping the first `L` taps of `v` holds `u_r` at
-//! `u_r[L−1]` for every later cycle. The *deviation* of a length `L` is
-//! `D(L) = max_{L ≤ k < N} |u_r[k] − u_r[L−1]|`: how far the dropped tail
-//! moves `u_r` over the horizon. The chosen length is the **smallest** `L` in
-//! `1 … N` with `D(L) ≤ B_r`, capped at `L_cap = ⌊max_length_s / dt⌋`
-//! (at least 1).
+//! **Truncation: the tolerance on the output.** `tol` bounds the error of
+//! each output over the horizon `N_h = ⌊max_length_s / dt⌋` cycles, for any
+//! input of unit magnitude (`|F_K| ≤ 1`), relative to the pair's peak step
+//! response over that horizon, `P_H = max_{k < N_h} |H((k+1)·dt)|` (an
+//! integrated output's step response is continued past the samples with its
+//! `u_r` held). Keeping the first `L` stored taps drops `e[k] = v[k]`,
+//! `k ≥ L`; the output sums the dropped convolution `r` times, so its error
+//! after `N` cycles is `Σ_K g[N−K]·F_K` with `g` the `r`-fold running sum of
+//! `e`, at most `Σ_{k<N_h} |g[k]| ≤ C_r·Σ_{k≥L} |v[k]|`, with
+//! `C_0 = 1` and `C_r = binom(N_h + r − 1, r)` (`N_h` for `r = 1`,
+//! `N_h(N_h+1)/2` for `r = 2`: a dropped rate keeps acting for the rest of
+//! the horizon). The **output bound** of a length `L` is therefore
+//! `E(L) = C_r · Σ_{L ≤ k < N} max(0, |v[k]| − f_k)` (movement of a tap
+//! below its rounding floor `f_k = 2^(r+1)·ε·max_{j ≤ k}|s[j]|`, the floor
+//! above taken tap by tap, cannot be told from rounding and is not counted), and the chosen length is the **smallest** `L` in `1 … N`
+//! with `E(L) ≤ tol·P_H`, capped at `L_cap = N_h` (at least 1). The
+//! *deviation* `D(L) = max_{L ≤ k < N} |u_r[k] − u_r[L−1]|` (how far the
+//! dropped tail moves `u_r`) is still reported; it is what the integration
+//! order is judged by (below). [`output_shortest`] is the one rule, used also
+//! by the model builder for the FIR heads of modal tails.
 //!
-//! **Settled.** `u_r` *settles within the samples* when its smallest length
-//! leaves a confirmation window inside the tolerance band:
-//! `L + W ≤ N` with `W = max(1, ⌊N/20⌋)` — it stays within `B_r` of its
-//! held value over at least the last 5 % of the samples.
+//! **Settled.** A pair *settles within the samples* when its chosen length
+//! leaves a confirmation window: `L + W ≤ N` with `W = max(1, ⌊N/20⌋)` — the
+//! last 5 % of the samples move the output by less than the tolerance. (For
+//! the natural order below, `u_r` settles when the smallest `L` with
+//! `D(L) ≤ B_r` leaves that window.)
 //!
 //! **Cut.** A pair whose smallest length exceeds the cap is kept at `L_cap`
 //! (cut by the cap); a pair that does not settle within the samples is cut by
@@ -205,6 +220,11 @@ pub struct PairReport {
     pub band: f64,
     /// `max_k |û_r[k] − u_r[k]|` over the horizon, from the stored taps.
     pub deviation: f64,
+    /// The output bound `E(L)` of the stored length relative to the pair's
+    /// peak step response over the horizon `P_H` (module doc, *Truncation*):
+    /// the largest error of the output this pair can make over the horizon
+    /// for an input of unit magnitude, as a fraction of `P_H`.
+    pub output_error: f64,
     /// `û_r[L−1] − u_r[N−1]`: how far the final value moved.
     pub final_shift: f64,
     /// The smallest length meeting the tolerance, before the cap.
@@ -491,21 +511,27 @@ pub fn condition(
         let order = output_order[p.output];
         let pair = name(&p);
         let step_peak = peak(&p.step);
+        let floor = running_floor(&p.step, order);
         let mut u = p.step;
         for _ in 0..order {
             u = difference(&u);
         }
         let v = difference(&u);
         let band = band(&u, order, tol, step_peak);
-        let (taps, mut report) = truncate(&u, &v, order, cap, band, dt, opts.taper);
+        let rule =
+            OutputRule { factor: horizon_factor(order, cap), floor, peak: horizon_peak(&u, order, cap), tol };
+        let (taps, mut report) = truncate(&u, &v, order, cap, band, &rule, dt, opts.taper);
         (report.input, report.output) = (p.input, p.output);
         let signal = signal_name(order);
         let rel = |x: f64| x / report.peak;
         steps.push(format!(
-            "length: {pair}: {} taps ({} s) of {} samples at order {order}; the dropped tail moves the {signal} by at most {:.3e} ({:.3e} of its peak {:.3e})",
+            "length: {pair}: {} taps ({} s) of {} samples at order {order}; the dropped tail moves the output by at most {:.3e} of the pair's peak step response {:.3e} over the {} s horizon for any input of unit magnitude, and the {signal} by at most {:.3e} ({:.3e} of its peak {:.3e})",
             report.taps,
             seconds(report.taps as f64 * dt),
             report.samples,
+            report.output_error,
+            rule.peak,
+            opts.max_length_s,
             report.deviation,
             rel(report.deviation),
             report.peak
@@ -536,9 +562,10 @@ pub fn condition(
                 }
             };
             let mut w = format!(
-                "{pair}: cut by {by} at {} taps ({} s) before it settles to tolerance {tol:e}",
+                "{pair}: cut by {by} at {} taps ({} s) before it settles to tolerance {tol:e}: the output may be off by up to {:.3e} of the pair's peak step response over the horizon",
                 report.taps,
                 seconds(report.taps as f64 * dt),
+                report.output_error,
             );
             if report.deviation > 0.0 {
                 w.push_str(&format!(
@@ -680,8 +707,89 @@ fn shortest(u: &[f64], bound: f64) -> usize {
 /// `F_r = 2^(r+1)·ε·S` and `S = max |s|` the step response's largest
 /// magnitude (module doc, *Rounding floor*).
 fn band(u: &[f64], order: u8, tol: f64, step_peak: f64) -> f64 {
-    let floor = f64::from(1u32 << (order + 1)) * f64::EPSILON * step_peak;
-    (tol * peak(u)).max(floor)
+    (tol * peak(u)).max(rounding_floor(order, step_peak))
+}
+
+/// The rounding floor `F_r = 2^(r+1)·ε·S` of a difference of `u_r`
+/// (module doc, *Rounding floor*).
+pub fn rounding_floor(order: u8, step_peak: f64) -> f64 {
+    f64::from(1u32 << (order + 1)) * f64::EPSILON * step_peak
+}
+
+/// `C_r = binom(N_h + r − 1, r)`: how much a dropped stored tap of an output
+/// of order `r` can add up to over a horizon of `horizon` cycles (module doc,
+/// *Truncation*): 1, `N_h`, `N_h(N_h+1)/2`, `N_h(N_h+1)(N_h+2)/6`.
+pub fn horizon_factor(order: u8, horizon: usize) -> f64 {
+    let n = horizon.max(1) as f64;
+    (0..order).fold(1.0, |c, i| c * (n + f64::from(i)) / f64::from(i + 1))
+}
+
+/// The pair's peak step response over the horizon (and the samples): `u_r`
+/// held after its last sample and summed `r` times (module doc, *Truncation*).
+fn horizon_peak(u: &[f64], order: u8, horizon: usize) -> f64 {
+    let last = u[u.len() - 1];
+    let mut h: Vec<f64> =
+        u.iter().copied().chain(std::iter::repeat_n(last, horizon.saturating_sub(u.len()))).collect();
+    for _ in 0..order {
+        let mut acc = 0.0;
+        h.iter_mut().for_each(|x| {
+            acc += *x;
+            *x = acc;
+        });
+    }
+    peak(&h)
+}
+
+/// The rounding floor of each stored tap `v[k]` of order `r`:
+/// `2^(r+1)·ε·max_{j ≤ k} |s[j]|`, the rounding of the samples it was
+/// differenced from (module doc, *Rounding floor*, taken tap by tap: the early
+/// taps of an integrator come from small samples and are known far better
+/// than its last ones). `v` has one tap per sample.
+fn running_floor(step: &[f64], order: u8) -> Vec<f64> {
+    let mut m = 0.0f64;
+    step.iter()
+        .map(|s| {
+            m = m.max(s.abs());
+            rounding_floor(order, m)
+        })
+        .collect()
+}
+
+/// The output-error rule of one pair (module doc, *Truncation*): a length `L`
+/// is within tolerance when `factor · Σ_{k ≥ L} max(0, |v[k]| − floor[k]) ≤ tol · peak`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutputRule {
+    /// `C_r` ([`horizon_factor`]).
+    pub factor: f64,
+    /// Movement of tap `k` below `floor[k]` is rounding and not counted
+    /// (empty: nothing is).
+    pub floor: Vec<f64>,
+    /// The pair's peak step response over the horizon, `P_H`.
+    pub peak: f64,
+    /// The relative tolerance.
+    pub tol: f64,
+}
+
+impl OutputRule {
+    /// The output bound of every length: `bound[L] = factor · Σ_{L ≤ k < N}
+    /// max(0, |v[k]| − floor)` relative to `peak`, for `L = 0 … N`.
+    pub fn bounds(&self, v: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; v.len() + 1];
+        let mut acc = 0.0;
+        for k in (0..v.len()).rev() {
+            acc += (v[k].abs() - self.floor.get(k).copied().unwrap_or(0.0)).max(0.0);
+            out[k] = acc * self.factor / self.peak;
+        }
+        out
+    }
+}
+
+/// The smallest `L` in `1 … N` whose output bound is within the tolerance
+/// (`N` when none is), with the bounds of every length ([`OutputRule::bounds`]).
+pub fn output_shortest(v: &[f64], rule: &OutputRule) -> (usize, Vec<f64>) {
+    let bounds = rule.bounds(v);
+    let l = (1..=v.len()).find(|&l| bounds[l] <= rule.tol).unwrap_or(v.len());
+    (l, bounds)
 }
 
 /// Whether `u_r` settles within the samples (module doc, *Integration order*).
@@ -734,21 +842,23 @@ fn taper_taps(taper: Option<Taper>, dt: f64, taps: usize) -> usize {
     }
 }
 
-/// Chooses the length of one pair at `order` within the tolerance band
-/// `band` (see [`band`]), applies the taper to a cut pair, and measures the
-/// result against `u`. `v = Δu` are the full taps.
+/// Chooses the length of one pair at `order` by the output rule `rule`
+/// (module doc, *Truncation*), applies the taper to a cut pair, and measures
+/// the result against `u`. `v = Δu` are the full taps; `band` is recorded.
+#[allow(clippy::too_many_arguments)]
 fn truncate(
     u: &[f64],
     v: &[f64],
     order: u8,
     cap: usize,
     band: f64,
+    rule: &OutputRule,
     dt: f64,
     taper: Option<Taper>,
 ) -> (Vec<f64>, PairReport) {
     let n = u.len();
     let p = peak(u);
-    let shortest = shortest(u, band);
+    let (shortest, bounds) = output_shortest(v, rule);
     let settled = shortest + window(n) <= n;
     let met = shortest <= cap && settled;
     let len = shortest.min(cap);
@@ -785,6 +895,8 @@ fn truncate(
         peak: p,
         band,
         deviation,
+        output_error: bounds[len]
+            + rule.factor * v[..len].iter().zip(&taps).map(|(a, b)| (a - b).abs()).sum::<f64>() / rule.peak,
         final_shift: acc - u[n - 1],
         shortest,
         settled,
@@ -793,4 +905,107 @@ fn truncate(
         beyond_horizon,
     };
     (taps, report)
+}
+
+/// One pair's FIR head before truncation, for a set whose slow modes are held
+/// by a modal tail (`convo_engine::tail`): the exact kernel minus the tail's
+/// values, `h[k] = w[k] − [k ≥ 1]·c·a^(k−1)·b`, over the whole horizon, in
+/// stored form at order 0.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeadPair {
+    /// Index of the input channel.
+    pub input: usize,
+    /// Index of the output channel.
+    pub output: usize,
+    /// `h[k]`, `k = 0 … N_h − 1`.
+    pub head: Vec<f64>,
+    /// The rounding floor of each tap (empty: none).
+    pub floor: Vec<f64>,
+    /// The pair's peak step response over the horizon, `P_H` (of the exact
+    /// kernel, head and tail together).
+    pub peak: f64,
+}
+
+/// Truncates FIR heads by the output rule (module doc, *Truncation*, with
+/// `r = 0`: `Σ_{k ≥ L} |h[k]| ≤ tol·P_H`), the same rule as [`condition`]:
+/// every output is of order 0 (the tail holds the integrators as poles at
+/// one), no pair is cut while its whole head fits the cap (a head that does
+/// not is cut with a warning, as in [`condition`]). Trim and length steps go
+/// to the provenance; the taper does not apply.
+pub fn condition_heads(
+    dt: f64,
+    inputs: &[Channel],
+    outputs: &[Channel],
+    heads: Vec<HeadPair>,
+    opts: &ConditionOptions,
+) -> Result<Conditioned, ConditionError> {
+    check_options(dt, outputs.len(), opts)?;
+    let tol = opts.tol;
+    let cap = ((opts.max_length_s / dt) * (1.0 + 1e-12)).floor().max(1.0) as usize;
+    let mut steps = vec![format!(
+        "condition (FIR heads of a modal tail): dt = {dt} s; tolerance {tol:e} on each output over the {} s horizon, relative to each pair's peak step response; every output at order 0",
+        opts.max_length_s
+    )];
+    steps.push(trim_step(inputs, outputs));
+    let mut warnings = Vec::new();
+    let (mut signatures, mut reports) = (Vec::new(), Vec::new());
+    for h in heads {
+        let pair = format!("{}->{}", inputs[h.input].name, outputs[h.output].name);
+        if let Some((k, &value)) = h.head.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(ConditionError::NonFiniteSample { pair, k, t: (k + 1) as f64 * dt, value });
+        }
+        if h.head.is_empty() {
+            return Err(ConditionError::NoSamples { pair });
+        }
+        let rule = OutputRule { factor: 1.0, floor: h.floor, peak: h.peak, tol };
+        let (shortest, bounds) = output_shortest(&h.head, &rule);
+        let met = bounds[shortest] <= tol && shortest <= cap;
+        let len = shortest.min(cap);
+        let taps = h.head[..len].to_vec();
+        steps.push(format!(
+            "head: {pair}: {len} taps ({} s); the head's dropped remainder moves the output by at most {:.3e} of the pair's peak step response {:.3e} over the horizon for any input of unit magnitude",
+            seconds(len as f64 * dt),
+            bounds[len],
+            h.peak
+        ));
+        if !met {
+            let w = format!(
+                "{pair}: FIR head cut at {len} taps ({} s) before it meets tolerance {tol:e}: the output may be off by up to {:.3e} of the pair's peak step response over the horizon",
+                seconds(len as f64 * dt),
+                bounds[len]
+            );
+            steps.push(format!("warning: {w}"));
+            warnings.push(w);
+        }
+        reports.push(PairReport {
+            input: h.input,
+            output: h.output,
+            order: 0,
+            taps: len,
+            samples: h.head.len(),
+            peak: h.peak,
+            band: tol * h.peak,
+            deviation: bounds[len] * h.peak,
+            output_error: bounds[len],
+            final_shift: 0.0,
+            shortest,
+            settled: true,
+            met_tolerance: met,
+            tapered: false,
+            beyond_horizon: None,
+        });
+        signatures.push(Signature { input: h.input, output: h.output, taps });
+    }
+    Ok(Conditioned {
+        dt,
+        inputs: inputs.to_vec(),
+        outputs: outputs.to_vec(),
+        output_order: vec![0; outputs.len()],
+        signatures,
+        reports,
+        steps,
+        warnings,
+        tol,
+        max_length_s: opts.max_length_s,
+    })
 }

@@ -57,6 +57,7 @@ mod tests {
             peak,
             band: 0.0,
             deviation,
+            output_error: 0.0,
             final_shift: 0.0,
             shortest: 10,
             settled: met,
