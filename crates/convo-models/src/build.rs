@@ -39,7 +39,7 @@ const CAP_MARGIN: f64 = 1.25;
 
 /// The most samples taken per pair (80 MB of f64; 2.8 hours at 1 kHz): beyond
 /// it a build is refused rather than run out of memory.
-const MAX_SAMPLES: usize = 10_000_000;
+pub(crate) const MAX_SAMPLES: usize = 10_000_000;
 
 /// Snapped modes are reported as provenance steps only (not warnings) when
 /// making them exact changed A by no more than this, relative to ‖A‖: the
@@ -63,6 +63,21 @@ pub struct BuildOptions {
     pub order_override: Vec<(String, u8)>,
     /// Forced decay of cut signatures (default none).
     pub taper: Option<Taper>,
+    /// How the slow modes are held (default [`TailChoice::Auto`]).
+    pub tail: TailChoice,
+}
+
+/// How a build holds the slow modes (`convo build --tail`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TailChoice {
+    /// FIR heads plus an exact modal tail, the split chosen by cost
+    /// ([`crate::modal`], [`crate::build_tail`]); every output of order 0.
+    #[default]
+    Auto,
+    /// FIR kernels alone (near-zero modes snapped to integrators, integrated
+    /// outputs, slow modes cut with warnings; [`crate::modes`]): kernels a
+    /// user may edit by hand.
+    None,
 }
 
 impl Default for BuildOptions {
@@ -74,6 +89,7 @@ impl Default for BuildOptions {
             source: String::new(),
             order_override: Vec::new(),
             taper: None,
+            tail: TailChoice::Auto,
         }
     }
 }
@@ -88,6 +104,9 @@ pub struct Built {
     pub warnings: Vec<String>,
     /// What conditioning did to each pair, in the set's signature order.
     pub reports: Vec<PairReport>,
+    /// For a build with a modal tail: one line saying what the tail holds,
+    /// what a cycle costs and the measured error (also in the provenance).
+    pub summary: Option<String>,
 }
 
 /// Builds the signature set of a state-space model (see the module doc).
@@ -134,6 +153,9 @@ pub(crate) fn build_parts(
     opts: &BuildOptions,
 ) -> Result<Built, ModelError> {
     let dt = check_options(opts, model_dt)?;
+    if opts.tail == TailChoice::Auto {
+        return crate::build_tail::build_tailed(name, inputs, outputs, parts, dt, default_source, opts);
+    }
     let horizon = opts.max_length_s;
     let cap_samples = ((CAP_MARGIN * horizon / dt).ceil() as usize).max(1);
     let mut steps = Vec::new();
@@ -179,18 +201,7 @@ pub(crate) fn build_parts(
         let present = present_pairs(part.a, part.b, part.c, part.d);
         let qt = modes.q.transpose();
         let (bq, cq) = (&qt * part.b, part.c * &modes.q);
-        // The matrix exponential of [A B]·dt scales by 2^s with s from its norm: an infinite
-        // or overflowing norm (entries near f64::MAX) made it loop for ever (found by convo-fuzz).
-        let scale = (modes.t.abs().sum() + bq.abs().sum()) * dt;
-        if !(scale.is_finite() && scale <= 1e150) {
-            return Err(ModelError::Invalid {
-                origin: part.label.clone(),
-                what: format!(
-                    "A and B hold entries too large to sample at dt = {dt} s (the sum of |entries|·dt is {scale:e}, \
-                     at most 1e150); check the model's units"
-                ),
-            });
-        }
+        check_scale(part, &modes.t, &bq, dt)?;
         let sampler = Sampler::new(&modes.t, &bq, &cq, part.d, dt);
         let dynamic_s = match modes.slowest_decay {
             Some(sigma) => HORIZON_FACTOR * (1.0 / opts.tol).ln() / sigma + 20.0 * dt,
@@ -253,7 +264,30 @@ pub(crate) fn build_parts(
     let source = if opts.source.is_empty() { default_source.to_string() } else { opts.source.clone() };
     let provenance = Provenance { steps, warnings: snap_warnings, ..Provenance::made_now(source) };
     let set = conditioned.into_set(name, provenance);
-    Ok(Built { set, warnings, reports })
+    Ok(Built { set, warnings, reports, summary: None })
+}
+
+/// Refuses a part whose `A` (in the coordinates `a`) and `B` (`b`) are too
+/// large to sample at `dt`.
+pub(crate) fn check_scale(
+    part: &Part,
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    dt: f64,
+) -> Result<(), ModelError> {
+    // The matrix exponential of [A B]·dt scales by 2^s with s from its norm: an infinite
+    // or overflowing norm (entries near f64::MAX) made it loop for ever (found by convo-fuzz).
+    let scale = (a.abs().sum() + b.abs().sum()) * dt;
+    if !(scale.is_finite() && scale <= 1e150) {
+        return Err(ModelError::Invalid {
+            origin: part.label.clone(),
+            what: format!(
+                "A and B hold entries too large to sample at dt = {dt} s (the sum of |entries|·dt is {scale:e}, \
+                 at most 1e150); check the model's units"
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// The cycle to build at, after checking the options.

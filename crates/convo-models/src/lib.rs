@@ -27,9 +27,11 @@
 //! * [`vehicles`] — example vehicles shipped with convo.
 
 pub mod build;
+mod build_tail;
 pub mod derivatives;
 pub mod error;
 pub mod file;
+pub mod modal;
 pub mod modes;
 pub mod sampling;
 pub mod state_space;
@@ -37,7 +39,7 @@ pub mod syntax;
 pub mod transfer;
 pub mod vehicles;
 
-pub use build::{build_set, BuildOptions, Built};
+pub use build::{build_set, BuildOptions, Built, TailChoice};
 pub use derivatives::DerivativeModel;
 pub use error::ModelError;
 pub use file::{parse_model, parse_state_space, read_model_file, read_state_space_file, Format, Model};

@@ -219,7 +219,7 @@ fn lead_with_snapped(
 /// `[[−X, I], [I, 0]]` brings it first. Returns `false` (with `t` and `q` in
 /// an unspecified state) when the Sylvester equation is singular or the swap
 /// leaves more than rounding below the diagonal.
-fn swap_blocks(t: &mut DMatrix<f64>, q: &mut DMatrix<f64>, i: usize, p: usize, r: usize) -> bool {
+pub(crate) fn swap_blocks(t: &mut DMatrix<f64>, q: &mut DMatrix<f64>, i: usize, p: usize, r: usize) -> bool {
     let m = p + r;
     let (a11, a22) = (t.view((i, i), (p, p)), t.view((i + p, i + p), (r, r)));
     // (I_r ⊗ T₁₁ − T₂₂ᵀ ⊗ I_p) vec X = vec T₁₂, vec column-major: X[row, col] at col·p + row.
@@ -319,6 +319,61 @@ fn staircase(a: &DMatrix<f64>, k: usize, retained: &[Complex<f64>]) -> Option<(D
     Some((w, t))
 }
 
+/// The eigenvalues of `a` (pairs once, `ω > 0`) judged for a build with a
+/// modal tail ([`crate::modal`]) over the horizon `T`: every stable mode
+/// however slow, and every mode near zero (`|λ|·T ≤ SNAP_LIMIT`, integrators
+/// included, a hair either side), is held exactly and nothing is snapped; a
+/// divergent mode (`σ·T > SNAP_LIMIT`) and an undamped oscillation (`ω ≠ 0`
+/// whose envelope does not decay materially within the horizon,
+/// `σ·T > −SNAP_LIMIT`) are refused with the same errors as a FIR build.
+pub(crate) fn judge_for_tail(
+    a: &DMatrix<f64>,
+    horizon: f64,
+    origin: &str,
+) -> Result<Vec<Complex<f64>>, ModelError> {
+    let n = a.nrows();
+    if n == 0 {
+        return Ok(vec![]);
+    }
+    let schur = Schur::try_new(a.clone(), f64::EPSILON, 10_000 * n)
+        .ok_or_else(|| ModelError::SchurFailed { origin: origin.to_string() })?;
+    let mut eigenvalues: Vec<Complex<f64>> =
+        schur.complex_eigenvalues().iter().copied().filter(|l| l.im >= 0.0).collect();
+    eigenvalues.sort_by(|x, y| y.re.total_cmp(&x.re));
+    for &lambda in &eigenvalues {
+        let (sigma, omega, mag) = (lambda.re, lambda.im, lambda.norm());
+        if mag * horizon <= SNAP_LIMIT {
+            continue;
+        }
+        if sigma * horizon > SNAP_LIMIT {
+            return Err(ModelError::Divergent {
+                origin: origin.to_string(),
+                eigenvalue: format_eigenvalue(lambda),
+                doubling_time_s: std::f64::consts::LN_2 / sigma,
+                growth: (sigma * horizon).exp(),
+                horizon_s: horizon,
+                snap_limit: SNAP_LIMIT,
+                snap_horizon_s: SNAP_LIMIT / mag,
+            });
+        }
+        if omega != 0.0 && sigma * horizon > -SNAP_LIMIT {
+            return Err(ModelError::Undamped {
+                origin: origin.to_string(),
+                eigenvalue: format_eigenvalue(lambda),
+                period_s: std::f64::consts::TAU / omega.abs(),
+                zeta: -sigma / mag,
+                horizon_s: horizon,
+                envelope: (sigma * horizon).exp(),
+                advice:
+                    "Add the missing damping (check the A matrix; an undamped oscillation usually means a \
+                         missing damping derivative or an open augmentation loop)"
+                        .to_string(),
+            });
+        }
+    }
+    Ok(eigenvalues)
+}
+
 /// Classifies one eigenvalue; `Ok(true)` when it is to be snapped to zero.
 fn judge(lambda: Complex<f64>, horizon: f64, origin: &str, modes: &mut Modes) -> Result<bool, ModelError> {
     modes.eigenvalues.push(lambda);
@@ -370,7 +425,7 @@ fn judge(lambda: Complex<f64>, horizon: f64, origin: &str, modes: &mut Modes) ->
 
 /// A 2×2 diagonal block at `i` with real eigenvalues is made upper triangular
 /// by a plane rotation (applied to `T` and `Q`); returns whether it was.
-fn split_real_block(t: &mut DMatrix<f64>, q: &mut DMatrix<f64>, i: usize) -> bool {
+pub(crate) fn split_real_block(t: &mut DMatrix<f64>, q: &mut DMatrix<f64>, i: usize) -> bool {
     let (a11, a12, a21, a22) = (t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]);
     let half = 0.5 * (a11 - a22);
     let disc = half * half + a12 * a21;

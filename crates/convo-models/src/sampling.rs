@@ -75,6 +75,78 @@ impl<'a> Sampler<'a> {
         Sampler { a, b, c, d, dt, phi, gamma }
     }
 
+    /// The one-cycle transition `Φ`.
+    pub(crate) fn phi(&self) -> &DMatrix<f64> {
+        &self.phi
+    }
+
+    /// `(K₀, δ)` of input `j` behind `delay_s`: from cycle `K₀ = d + 1` on the
+    /// state increment of the step response is `Φ^(k−K₀)·δ`, `δ = X_{K₀} −
+    /// X_{K₀−1}` (`X` the state at the samples of [`Sampler::step_responses`];
+    /// `δ = Φ·Γ e_j` without a delay), so the kernel is `w[k] = C·Φ^(k−K₀)·δ`.
+    pub(crate) fn first_increment(&self, j: usize, delay_s: f64) -> (usize, Vec<f64>) {
+        let (whole, frac) = split_delay(delay_s, self.dt);
+        let first: DMatrix<f64> = if frac == 0.0 {
+            self.gamma.columns(j, 1).into_owned()
+        } else {
+            zoh(self.a, &self.b.columns(j, 1).into_owned(), (1.0 - frac) * self.dt).1
+        };
+        let delta = &self.phi * &first + self.gamma.columns(j, 1) - &first;
+        (whole + 1, delta.iter().copied().collect())
+    }
+
+    /// Kernels (order 0) of input `j` into the outputs `rows`, `n` taps each:
+    /// `w[k] = s[k] − s[k−1]` of [`Sampler::step_responses`] up to `K₀`, then
+    /// `w[k] = C·δ_k`, `δ_{k+1} = Φ·δ_k` ([`Sampler::first_increment`]): the
+    /// increments are propagated themselves, not differenced from a step
+    /// response whose rounding grows with its size (a heading or an altitude
+    /// over minutes would bury the taps of a small rate in it).
+    /// `reach[s]` is raised to the largest `|δ_k[s]|` seen (the size of each
+    /// state's increments, for scaling the state).
+    pub(crate) fn kernels(
+        &self,
+        j: usize,
+        rows: &[usize],
+        n: usize,
+        delay_s: f64,
+        reach: &mut [f64],
+    ) -> Vec<Vec<f64>> {
+        let (k0, mut delta) = self.first_increment(j, delay_s);
+        let lead = self.step_responses(j, rows, n.min(k0 + 1), delay_s);
+        let ns = self.a.nrows();
+        let phi = self.phi.as_slice(); // column-major
+        let c: Vec<Vec<f64>> = rows.iter().map(|&i| self.c.row(i).iter().copied().collect()).collect();
+        let mut out: Vec<Vec<f64>> = lead
+            .iter()
+            .map(|s| {
+                let mut w = Vec::with_capacity(n);
+                let mut prev = 0.0;
+                for &x in s {
+                    w.push(x - prev);
+                    prev = x;
+                }
+                w
+            })
+            .collect();
+        let mut next = vec![0.0; ns];
+        for _ in k0 + 1..n {
+            next.iter_mut().for_each(|v| *v = 0.0);
+            for (col, &d) in delta.iter().enumerate() {
+                if d != 0.0 {
+                    for (nr, p) in next.iter_mut().zip(&phi[col * ns..(col + 1) * ns]) {
+                        *nr += p * d;
+                    }
+                }
+            }
+            std::mem::swap(&mut delta, &mut next);
+            reach.iter_mut().zip(&delta).for_each(|(r, d)| *r = r.max(d.abs()));
+            for (w, ci) in out.iter_mut().zip(&c) {
+                w.push(ci.iter().zip(&delta).map(|(a, b)| a * b).sum());
+            }
+        }
+        out
+    }
+
     /// Step responses of input `j` into the outputs `rows`, `n` samples
     /// each, `step[k] = H((k+1)·dt − delay)`.
     pub(crate) fn step_responses(&self, j: usize, rows: &[usize], n: usize, delay_s: f64) -> Vec<Vec<f64>> {

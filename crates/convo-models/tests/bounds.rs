@@ -2,7 +2,7 @@
 //! signatures in all exceed the memory budget is refused before sampling
 //! (the cap was per pair: 1600 legal pairs at dt 1e-4 aborted on allocation).
 
-use convo_models::{build_model, parse_model, read_model_file, BuildOptions, Format, ModelError};
+use convo_models::{build_model, parse_model, read_model_file, BuildOptions, Format, ModelError, TailChoice};
 
 /// One state, `n` inputs and `n` outputs, every pair present.
 fn wide_model(n: usize) -> String {
@@ -26,13 +26,20 @@ fn wide_model(n: usize) -> String {
 fn signatures_over_the_memory_budget_in_all_are_refused_before_sampling() {
     let model = parse_model(&wide_model(40), Format::Json, "wide.json").unwrap();
     // 1600 pairs × ~8e5 samples × 8 bytes ≈ 10 GB, each pair far below the per-pair cap.
-    let opts = BuildOptions { dt: Some(5e-5), ..BuildOptions::default() };
+    let opts = BuildOptions { dt: Some(5e-5), tail: TailChoice::None, ..BuildOptions::default() };
     let Err(e) = build_model(&model, &opts) else { panic!("built") };
     assert!(matches!(e, ModelError::Budget(_)), "{e}");
     let cause = std::error::Error::source(&e).unwrap().to_string();
     assert!(cause.contains("memory budget") && cause.contains("bytes ("), "{cause}");
-    // The same model at an ordinary cycle builds.
-    let opts = BuildOptions { dt: Some(0.05), ..BuildOptions::default() };
+    // With a modal tail the whole horizon is sampled: 1600 pairs × 1.2e6 cycles × 3 numbers.
+    let opts = BuildOptions { dt: Some(5e-4), ..BuildOptions::default() };
+    let Err(e) = build_model(&model, &opts) else { panic!("built") };
+    assert!(matches!(e, ModelError::Budget(_)), "{e}");
+    let cause = std::error::Error::source(&e).unwrap().to_string();
+    assert!(cause.contains("memory budget") && cause.contains("exact kernels over the horizon"), "{cause}");
+    // The same model at an ordinary cycle builds (FIR-only, whose sampling stops where the
+    // mode has settled: a tail build samples the whole horizon, 1600 × 12 000 cycles here).
+    let opts = BuildOptions { dt: Some(0.05), tail: TailChoice::None, ..BuildOptions::default() };
     assert_eq!(build_model(&model, &opts).unwrap().set.signatures.len(), 1600);
 }
 

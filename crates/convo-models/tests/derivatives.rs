@@ -247,14 +247,11 @@ fn the_navion_set_reproduces_the_hand_written_equations() {
     assert_eq!(set.inputs[4].role.as_deref(), Some("w_g"));
     assert_eq!(set.outputs[0].trim, U0);
     let psi = set.output_index("psi").unwrap();
-    assert_eq!(set.output_order[psi], 1, "heading is an integrator");
-    // The heading mode is an exact integrator (eigenvalue 0 to rounding): a provenance note, not a warning.
-    assert!(
-        set.provenance.steps.iter().any(|s| s.contains("taken as an integrator")),
-        "{:?}",
-        set.provenance.steps
-    );
-    assert!(!built.warnings.iter().any(|w| w.contains("integrator")), "{:?}", built.warnings);
+    // The heading integrator is a pole at one of the modal tail: every output of order 0, no warning.
+    assert_eq!(set.output_order[psi], 0, "a set with a tail is of order 0");
+    let tail = set.tail.as_ref().expect("a modal tail");
+    assert!(tail.rows.iter().any(|r| r.output == psi), "the heading reads the tail");
+    assert!(built.warnings.is_empty(), "{:?}", built.warnings);
     assert!(set.provenance.source.contains("stability-derivative model navion.toml"));
     // Hand-written reference: A from Nelson; B columns elevator, aileron,
     // rudder, u_g = −(u column), w_g = −(w column), v_g = −(v column) of the

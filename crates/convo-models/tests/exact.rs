@@ -13,7 +13,7 @@
 
 mod common;
 use common::*;
-use convo_models::{build_set, BuildOptions};
+use convo_models::{build_set, BuildOptions, TailChoice};
 
 const CYCLES: usize = 600;
 
@@ -68,18 +68,27 @@ fn names(prefix: &str, k: usize) -> Vec<String> {
     (0..k).map(|i| format!("{prefix}{i}")).collect()
 }
 
+/// Builds the plant both ways — FIR-only (`--tail none`, whose orders are
+/// returned) and with the modal tail (the default, every output of order 0) —
+/// and checks each against the reference recursion.
 fn check(plant: &Plant, dt: f64, tol: f64, seed: u64) -> Vec<u8> {
+    let with_tail = check_one(plant, &opts_tol(dt, tol), seed);
+    assert!(with_tail.iter().all(|&r| r == 0), "seed {seed}: a tail build has orders {with_tail:?}");
+    check_one(plant, &BuildOptions { tail: TailChoice::None, ..opts_tol(dt, tol) }, seed)
+}
+
+fn check_one(plant: &Plant, opts: &BuildOptions, seed: u64) -> Vec<u8> {
     let ins = names("u", plant.m());
     let outs = names("y", plant.p());
     let ins: Vec<&str> = ins.iter().map(String::as_str).collect();
     let outs: Vec<&str> = outs.iter().map(String::as_str).collect();
-    let built = build_set(&plant.to_model(&ins, &outs), &opts_tol(dt, tol)).expect("build");
+    let built = build_set(&plant.to_model(&ins, &outs), opts).expect("build");
     if std::env::var("SHOW").is_ok() {
         eprintln!("{:#?}\n{:#?}", built.set.provenance, built.reports);
     }
     let mut rng = Rng::new(seed ^ 0xABCD);
     let u = held_inputs(&mut rng, plant.m(), CYCLES);
-    let want = plant.simulate(dt, &u);
+    let want = plant.simulate(built.set.dt, &u);
     let got = run_engine(&built.set, &u);
     let errors = relative_errors(&got, &want);
     if std::env::var("SHOW").is_ok() {
@@ -88,8 +97,9 @@ fn check(plant: &Plant, dt: f64, tol: f64, seed: u64) -> Vec<u8> {
     for (i, e) in errors.iter().enumerate() {
         assert!(
             *e < 1e-9,
-            "seed {seed}: output y{i} error {e:.3e} of its range (orders {:?})",
-            built.set.output_order
+            "seed {seed}: output y{i} error {e:.3e} of its range (orders {:?}, tail {:?})",
+            built.set.output_order,
+            opts.tail
         );
     }
     built.set.output_order.clone()
@@ -199,7 +209,10 @@ fn build_and_simulate_through_the_files_match_the_reference() {
     let plant = with_integrators(&mut rng, &base, 2);
     let (ins, outs) = (["lat", "ped"], ["v", "r", "psi_rate_integral", "y"]);
     let dt = 0.05;
-    let built = build_set(&plant.to_model(&ins, &outs), &opts(dt)).expect("build");
+    // FIR-only: the set's format 1 and the engine hold FIR kernels alone until the
+    // modal tail's format and runner land (tests/tail.rs checks tails without the files).
+    let opts = BuildOptions { tail: TailChoice::None, ..opts(dt) };
+    let built = build_set(&plant.to_model(&ins, &outs), &opts).expect("build");
     assert_eq!(built.set.output_order, vec![0, 0, 1, 2]);
     let dir = tempfile::tempdir().unwrap();
     let set_path = dir.path().join("my.set");
@@ -238,7 +251,11 @@ fn a_conditioning_error_is_the_source() {
     let mut rng = Rng::new(7);
     let plant = random_plant(&mut rng, 2, 1, 1);
     let taper = Some(convo_signatures::condition::Taper::RaisedCosine { window_s: -1.0 });
-    let e = build_set(&plant.to_model(&["a"], &["x"]), &BuildOptions { taper, ..opts(0.04) }).unwrap_err();
+    let e = build_set(
+        &plant.to_model(&["a"], &["x"]),
+        &BuildOptions { taper, tail: TailChoice::None, ..opts(0.04) },
+    )
+    .unwrap_err();
     let cause = std::error::Error::source(&e).expect("the conditioning error is the source");
     let cause = cause.downcast_ref::<convo_signatures::condition::ConditionError>().expect("the real error");
     assert_eq!(cause, &convo_signatures::condition::ConditionError::BadTaper(-1.0));

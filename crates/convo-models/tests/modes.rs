@@ -6,7 +6,7 @@
 
 mod common;
 use common::*;
-use convo_models::{build_set, BuildOptions, ModelError};
+use convo_models::{build_set, BuildOptions, ModelError, TailChoice};
 
 /// A plant whose extra mode `extra` (a 1×1 or 2×2 block) is decoupled from a
 /// random stable part, all seen through a reflector `h` (so the extra mode's
@@ -35,8 +35,10 @@ fn plant_with(seed: u64, extra: &[Vec<f64>]) -> (Plant, Plant) {
     (plant, snapped)
 }
 
+/// The FIR-only build (`--tail none`), whose mode analysis this file tests;
+/// a build with a modal tail snaps nothing (tests/tail.rs).
 fn opts() -> BuildOptions {
-    BuildOptions { dt: Some(0.05), tol: 1e-12, ..BuildOptions::default() }
+    BuildOptions { dt: Some(0.05), tol: 1e-12, tail: TailChoice::None, ..BuildOptions::default() }
 }
 
 #[test]
@@ -93,7 +95,7 @@ fn a_pair_too_lightly_damped_to_settle_within_the_horizon_is_rejected() {
 #[test]
 fn a_slow_stable_mode_builds_with_a_cut_warning() {
     let (plant, _) = plant_with(7, &[vec![-0.005]]);
-    let opts = BuildOptions { dt: Some(0.1), ..BuildOptions::default() };
+    let opts = BuildOptions { dt: Some(0.1), tail: TailChoice::None, ..BuildOptions::default() };
     let built = build_set(&plant.to_model(&["u0", "u1"], &["y0", "y1"]), &opts).expect("builds");
     let cut = built.warnings.iter().find(|w| w.contains("u0->y0")).expect("cut warned");
     assert!(cut.contains("cut by the length cap (600 s)"), "{cut}");

@@ -1,7 +1,7 @@
 //! The model files shipped in `models/` read and build (so the README's
 //! examples stay valid), each as the kind its keys say.
 
-use convo_models::{build_model, read_model_file, BuildOptions, Model};
+use convo_models::{build_model, read_model_file, BuildOptions, Model, TailChoice};
 use std::path::Path;
 
 fn build(file: &str) -> (Model, convo_models::Built) {
@@ -16,7 +16,15 @@ fn the_state_space_example_builds() {
     let (model, built) = build("pitch.json");
     assert!(matches!(model, Model::StateSpace(_)));
     assert_eq!(built.set.dt, 0.02);
-    assert_eq!(built.set.output_order, vec![0, 1, 0]);
+    // With the modal tail (the default) every output is of order 0 and the pitch
+    // integrator is a pole at one; FIR-only, pitch is integrated once.
+    assert_eq!(built.set.output_order, vec![0, 0, 0]);
+    let theta = built.set.output_index("theta").unwrap();
+    assert!(built.set.tail.as_ref().unwrap().rows.iter().any(|r| r.output == theta));
+    let fir =
+        build_model(&model, &BuildOptions { tail: TailChoice::None, ..BuildOptions::default() }).unwrap();
+    assert_eq!(fir.set.output_order, vec![0, 1, 0]);
+    assert!(fir.set.tail.is_none());
 }
 
 #[test]
@@ -27,7 +35,7 @@ fn the_transfer_function_example_builds_with_its_delay() {
     // 30 ms at 20 ms cycles: nothing at 20 ms, the response from 40 ms on.
     assert_eq!(s.taps[0], 0.0);
     assert!(s.taps[1] != 0.0);
-    assert_eq!(built.set.output_order, vec![0, 1]);
+    assert_eq!(built.set.output_order, vec![0, 0]);
 }
 
 #[test]
@@ -42,9 +50,14 @@ fn the_stability_derivative_example_builds_with_gusts() {
 fn an_output_order_can_be_forced_by_name_and_a_wrong_name_is_refused() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/pitch.json");
     let model = read_model_file(&path).unwrap();
+    // --order applies to FIR-only builds; with a tail it is refused, naming --tail none.
     let opts = BuildOptions { order_override: vec![("q".into(), 1)], ..BuildOptions::default() };
-    assert_eq!(build_model(&model, &opts).unwrap().set.output_order, vec![1, 1, 0]);
-    let opts = BuildOptions { order_override: vec![("pitch".into(), 1)], ..BuildOptions::default() };
+    let msg = build_model(&model, &opts).unwrap_err().to_string();
+    assert!(msg.contains("--tail none"), "{msg}");
+    let fir =
+        |order_override| BuildOptions { order_override, tail: TailChoice::None, ..BuildOptions::default() };
+    assert_eq!(build_model(&model, &fir(vec![("q".into(), 1)])).unwrap().set.output_order, vec![1, 1, 0]);
+    let opts = fir(vec![("pitch".into(), 1)]);
     let msg = build_model(&model, &opts).unwrap_err().to_string();
     assert!(msg.contains("output `pitch`") && msg.contains("q, theta, nz"), "{msg}");
 }

@@ -5,7 +5,7 @@
 
 mod common;
 use common::*;
-use convo_models::{build_model, build_set, parse_model, BuildOptions, Format, Model};
+use convo_models::{build_model, build_set, parse_model, BuildOptions, Format, Model, TailChoice};
 
 fn opts(dt: f64) -> BuildOptions {
     BuildOptions { dt: Some(dt), tol: 1e-12, ..BuildOptions::default() }
@@ -142,12 +142,19 @@ fn an_integrating_transfer_function_builds_exactly() {
     // G(s) = 2 / (s (s + 1)): H(t) = 2 (t − 1 + e^{−t}).
     let text = "name = \"x\"\ninputs = [\"e\"]\noutputs = [\"psi\"]\n\n[[transfer_functions]]\ninput = \"e\"\noutput = \"psi\"\nnum = [2.0]\nden = [1.0, 1.0, 0.0]\n";
     let model = parse_model(text, Format::Toml, "x.toml").unwrap();
-    let built = build_model(&model, &opts(0.1)).unwrap();
-    assert_eq!(built.set.output_order, vec![1]);
-    let h = built.set.step_response(&built.set.signatures[0], 1000);
-    for (k, v) in h.iter().enumerate() {
-        let t = (k + 1) as f64 * 0.1;
-        let want = 2.0 * (t - 1.0 + (-t).exp());
-        assert!((v - want).abs() <= 1e-9 * want.abs().max(1.0), "t = {t}: {v} vs {want}");
+    // FIR-only the output is integrated once; with the modal tail it is of order 0
+    // and the integrator is the tail's pole at one. Both are the exact ramp.
+    let fir = build_model(&model, &BuildOptions { tail: TailChoice::None, ..opts(0.1) }).unwrap();
+    assert_eq!(fir.set.output_order, vec![1]);
+    let tailed = build_model(&model, &opts(0.1)).unwrap();
+    assert_eq!(tailed.set.output_order, vec![0]);
+    assert_eq!(tailed.set.tail.as_ref().map(|t| t.rows.len()), Some(1));
+    for built in [fir, tailed] {
+        let h = built.set.step_response(&built.set.signatures[0], 1000);
+        for (k, v) in h.iter().enumerate() {
+            let t = (k + 1) as f64 * 0.1;
+            let want = 2.0 * (t - 1.0 + (-t).exp());
+            assert!((v - want).abs() <= 1e-9 * want.abs().max(1.0), "t = {t}: {v} vs {want}");
+        }
     }
 }

@@ -183,13 +183,37 @@ impl SignatureSet {
         self.outputs.iter().position(|c| c.name == name)
     }
 
+    /// The pair's stored-form taps over `len` cycles: its FIR taps (zero past
+    /// their length) plus, for a pair with a modal-tail row, the tail's
+    /// `[k ≥ 1]·c·a^(k−1)·b_j` (`convo_engine::tail`).
+    pub fn stored_taps(&self, s: &Signature, len: usize) -> Vec<f64> {
+        let mut v: Vec<f64> = (0..len).map(|k| s.taps.get(k).copied().unwrap_or(0.0)).collect();
+        let Some(tail) = &self.tail else { return v };
+        let Some(row) = tail.rows.iter().find(|r| r.input == s.input && r.output == s.output) else {
+            return v;
+        };
+        let (n, m) = (tail.n_states, self.inputs.len());
+        let mut z: Vec<f64> = (0..n).map(|r| tail.b[r * m + s.input]).collect();
+        let mut next = vec![0.0; n];
+        for x in v.iter_mut().skip(1) {
+            *x += row.c.iter().zip(&z).map(|(c, z)| c * z).sum::<f64>();
+            for (r, nz) in next.iter_mut().enumerate() {
+                *nz = tail.a[r * n..(r + 1) * n].iter().zip(&z).map(|(a, z)| a * z).sum();
+            }
+            std::mem::swap(&mut z, &mut next);
+        }
+        v
+    }
+
     /// The pair's step response on the grid, `H((k+1)·dt)` for
-    /// `k = 0 … taps + n_extra − 1`: the stored taps summed `r + 1` times.
-    /// For `r = 0` the response stays at its final value after the kernel;
-    /// for integrated outputs it goes on growing as the integrators dictate.
+    /// `k = 0 … taps + n_extra − 1`: the stored taps (with the modal tail's,
+    /// [`SignatureSet::stored_taps`]) summed `r + 1` times.
+    /// For `r = 0` without a tail the response stays at its final value after
+    /// the kernel; with a tail, or for integrated outputs, it goes on as the
+    /// modes and integrators dictate.
     pub fn step_response(&self, s: &Signature, n_extra: usize) -> Vec<f64> {
         let r = self.output_order[s.output] as usize;
-        let mut v: Vec<f64> = s.taps.iter().copied().chain(std::iter::repeat_n(0.0, n_extra)).collect();
+        let mut v = self.stored_taps(s, s.taps.len() + n_extra);
         for _ in 0..=r {
             let mut acc = 0.0;
             for x in v.iter_mut() {

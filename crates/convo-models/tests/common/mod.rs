@@ -218,8 +218,14 @@ pub fn held_inputs(rng: &mut Rng, m: usize, cycles: usize) -> Vec<Vec<f64>> {
     out
 }
 
-/// Runs a set through the engine (respond, then advance, every cycle).
+/// Runs a set through the engine (respond, then advance, every cycle); a set
+/// with a modal tail is expanded here into long order-0 kernels
+/// ([`expanded_kernels`]) and convolved here ([`convolve`]), independent of
+/// the engine's tail runner.
 pub fn run_engine(set: &convo_signatures::SignatureSet, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    if set.tail.is_some() {
+        return convolve(&expanded_kernels(set, inputs.len()), set.outputs.len(), inputs);
+    }
     let mut engine = convo_engine::Engine::new(&set.engine_spec()).expect("engine spec");
     let mut y = vec![0.0; set.outputs.len()];
     inputs
@@ -230,6 +236,52 @@ pub fn run_engine(set: &convo_signatures::SignatureSet, inputs: &[Vec<f64>]) -> 
             y.clone()
         })
         .collect()
+}
+
+/// The set's kernels of order 0 over `len` cycles, `(input, output, v)`:
+/// each pair's head plus its tail `[k ≥ 1]·c·a^(k−1)·b_j`, by a plain
+/// recursion (`convo_engine::tail`'s formula, written again here). Only for
+/// sets whose outputs are all of order 0 (every set with a tail).
+pub fn expanded_kernels(set: &convo_signatures::SignatureSet, len: usize) -> Vec<(usize, usize, Vec<f64>)> {
+    assert!(set.output_order.iter().all(|&r| r == 0), "a set with a tail has every output at order 0");
+    set.signatures
+        .iter()
+        .map(|s| {
+            let mut v: Vec<f64> = (0..len).map(|k| s.taps.get(k).copied().unwrap_or(0.0)).collect();
+            if let Some(t) = &set.tail {
+                if let Some(row) = t.rows.iter().find(|r| r.input == s.input && r.output == s.output) {
+                    let n = t.n_states;
+                    let m = set.inputs.len();
+                    let mut z: Vec<f64> = (0..n).map(|r| t.b[r * m + s.input]).collect();
+                    for vk in v.iter_mut().skip(1) {
+                        *vk += row.c.iter().zip(&z).map(|(c, x)| c * x).sum::<f64>();
+                        z = (0..n).map(|r| (0..n).map(|q| t.a[r * n + q] * z[q]).sum()).collect();
+                    }
+                }
+            }
+            (s.input, s.output, v)
+        })
+        .collect()
+}
+
+/// `y_N[i] = Σ_pairs Σ_{K ≤ N} v[N−K]·u_K[j]`: the direct convolution sum,
+/// taken over the input samples that are not zero.
+pub fn convolve(kernels: &[(usize, usize, Vec<f64>)], p: usize, inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let cycles = inputs.len();
+    let mut y = vec![vec![0.0; p]; cycles];
+    for (j, i, v) in kernels {
+        for big_k in 0..cycles {
+            let u = inputs[big_k][*j];
+            if u == 0.0 {
+                continue;
+            }
+            let end = cycles.min(big_k + v.len());
+            for n in big_k..end {
+                y[n][*i] += v[n - big_k] * u;
+            }
+        }
+    }
+    y
 }
 
 /// Largest error of each output relative to the reference output's range.
