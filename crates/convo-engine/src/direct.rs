@@ -36,12 +36,12 @@ pub enum Load {
 }
 
 /// Pairs folded together in one pass over a ring.
-const FUSE: usize = 4;
+pub(crate) const FUSE: usize = 4;
 
 /// `ring[(head + t) mod C] += Σ_g f_g·w_g[t]` for every tap `t` of every
 /// `(w_g, f_g)` in `group`: the taps all members share in one pass, the longer
 /// members' tails one by one.
-fn fold_group(ring: &mut [f64], head: usize, group: &[(&[f64], f64)]) {
+pub(crate) fn fold_group(ring: &mut [f64], head: usize, group: &[(&[f64], f64)]) {
     let common = group.iter().map(|(w, _)| w.len()).min().unwrap_or(0);
     match group.len() {
         0 => return,

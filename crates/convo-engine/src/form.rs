@@ -3,7 +3,8 @@
 //! A [`Form`] is what a strategy flies and what a `continue` switch
 //! exchanges ([`crate::Engine::switch_form`]): for the direct form the
 //! [`Kernels`] themselves, for the partitioned strategy the kernels cut by a
-//! [`Layout`] with every segment's spectrum ([`PartitionedForm`]). A form is
+//! [`Layout`] with every segment's spectrum ([`PartitionedForm`]), for the
+//! split the head kernels and block-averaged tails ([`SplitForm`]). A form is
 //! made off the cycle thread (it allocates, and the partitioned one
 //! transforms); swapping one into an engine moves pointers only, and the
 //! form flown so far comes back in its place, so a library keeps every
@@ -16,6 +17,7 @@
 //! one entry per ring slot of [`Kernels::capacity`].
 
 use crate::partitioned::{Layout, Partitioned, PartitionedForm};
+use crate::split::{Split, SplitForm};
 use crate::{DirectForm, EngineSpec, Kernels, SpecError, Strategy};
 
 /// Which strategy a form is prepared for, with its parameters.
@@ -26,6 +28,9 @@ pub enum StrategyKind {
     /// Zero-latency partitioned FFT ([`crate::partitioned`]): a direct head
     /// of `2·first_block` taps, then FFT levels doubling up to `max_block`.
     Partitioned { first_block: usize, max_block: usize },
+    /// The paper's two-speed split ([`crate::split`]): a head of `head` taps
+    /// every cycle, the tail every `n`-th cycle (not exact: see its bound).
+    Split { n: usize, head: usize },
 }
 
 /// A strategy with the per-pair choice the planner made ([`crate::plan`]):
@@ -47,6 +52,7 @@ impl StrategyKind {
         match self {
             StrategyKind::Direct => "direct",
             StrategyKind::Partitioned { .. } => "partitioned",
+            StrategyKind::Split { .. } => "split",
         }
     }
 }
@@ -56,6 +62,7 @@ impl StrategyKind {
 pub enum Form {
     Direct(Kernels),
     Partitioned(Box<PartitionedForm>),
+    Split(Box<SplitForm>),
 }
 
 impl Form {
@@ -75,6 +82,7 @@ impl Form {
                 let layout = Layout::plan(length, first_block, max_block);
                 Form::Partitioned(Box::new(PartitionedForm::new(kernels, layout, choice.direct_below)))
             }
+            StrategyKind::Split { n, head } => Form::Split(Box::new(SplitForm::new(kernels, n, head))),
         }
     }
 
@@ -94,6 +102,7 @@ impl Form {
         match self {
             Form::Direct(k) => k,
             Form::Partitioned(f) => f.kernels(),
+            Form::Split(f) => f.kernels(),
         }
     }
 
@@ -102,6 +111,7 @@ impl Form {
         match self {
             Form::Direct(_) => "direct",
             Form::Partitioned(_) => "partitioned",
+            Form::Split(_) => "split",
         }
     }
 
@@ -110,6 +120,7 @@ impl Form {
         match self {
             Form::Direct(k) => Box::new(DirectForm::from_kernels(k)),
             Form::Partitioned(f) => Box::new(Partitioned::new(f)),
+            Form::Split(f) => Box::new(Split::new(f)),
         }
     }
 }

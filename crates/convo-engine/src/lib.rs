@@ -56,6 +56,8 @@
 //!   FFT partitions of growing size, MIMO-shared spectra, each block's
 //!   transforms spread over the cycles it has), whose partial answers are the
 //!   same array, so export, import and both switches work alike;
+//! * the paper's two-speed split ([`split`]: a head every cycle, the tail
+//!   every `n`-th cycle from block sums, with the error it adds bounded);
 //! * the naive history sum ([`NaiveHistory`], the alternative the paper
 //!   improves upon, kept as a reference and a benchmark baseline; it does
 //!   not switch).
@@ -130,6 +132,7 @@ mod naive;
 pub mod partitioned;
 pub mod plan;
 mod spec;
+pub mod split;
 pub mod switch;
 pub mod tail;
 
@@ -140,6 +143,7 @@ pub use naive::NaiveHistory;
 pub use partitioned::{Layout, Partitioned, PartitionedForm};
 pub use plan::{plan, CostModel, Plan};
 pub use spec::{EngineSpec, PairKernel, SpecError, MAX_ORDER};
+pub use split::{Split, SplitForm};
 pub use switch::{EngineState, InputHistory, PartialAnswers, SwitchError};
 pub use tail::{ModalTail, TailError, TailRow};
 

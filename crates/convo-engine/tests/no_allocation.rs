@@ -161,3 +161,37 @@ fn cycle_loop_and_switches_allocate_nothing() {
     // The counter does count: making a state allocates.
     assert!(allocations_in(|| drop(EngineState::zeroed(&other))) > 0);
 }
+
+/// The split with a short head, so that most pairs here are split.
+const SPLIT: StrategyKind = StrategyKind::Split { n: 4, head: 6 };
+
+#[test]
+fn split_cycle_loop_and_switches_allocate_nothing() {
+    let mut engine = Engine::with_kind(&spec([0, 0, 0], 1.0), SPLIT).unwrap();
+    steady_cycles(&mut engine, 0, 50);
+    assert_eq!(steady_cycles(&mut engine, 50, 2000), 0, "split allocated");
+
+    let mut forms = Form::for_configurations(&[spec([0, 1, 0], 1.0), spec([0, 1, 0], -0.5)], SPLIT).unwrap();
+    let mut other_form = forms.pop().unwrap();
+    let mut engine = Engine::from_form(forms.pop().unwrap());
+    let mut state = engine.zeroed_state();
+    let mut correction = engine.zeroed_state();
+    steady_cycles(&mut engine, 0, 50);
+    let switched = allocations_in(|| {
+        for n in 0..200 {
+            if n % 3 == 0 {
+                engine.switch_form(&mut other_form).unwrap();
+            }
+            engine.export_state(&mut state).unwrap();
+            if n % 5 == 0 {
+                engine.import_state(&state).unwrap();
+            }
+            correction.cycle = engine.cycle().saturating_sub(5);
+            engine.add_state(&mut correction).unwrap();
+            let mut out = [0.0; 3];
+            engine.respond(&input(n), &mut out);
+            engine.advance();
+        }
+    });
+    assert_eq!(switched, 0, "split switching allocated");
+}
