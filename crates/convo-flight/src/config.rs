@@ -383,11 +383,35 @@ impl Default for RecordConfig {
 }
 
 /// `[engine]`: how the convolution is computed.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EngineConfig {
     #[serde(default)]
     pub strategy: EngineStrategy,
+    /// `split_n`: cycles per block of the split's slow tail (`strategy = "split"`).
+    #[serde(default = "default_split_n")]
+    pub split_n: usize,
+    /// `split_head`: taps of the split's fast head, folded every cycle (at least `split_n`).
+    #[serde(default = "default_split_head")]
+    pub split_head: usize,
+}
+
+fn default_split_n() -> usize {
+    4
+}
+
+fn default_split_head() -> usize {
+    16
+}
+
+impl Default for EngineConfig {
+    fn default() -> Self {
+        EngineConfig {
+            strategy: EngineStrategy::default(),
+            split_n: default_split_n(),
+            split_head: default_split_head(),
+        }
+    }
 }
 
 /// `[engine] strategy`: force a strategy, or let the planner choose.
@@ -401,4 +425,7 @@ pub enum EngineStrategy {
     Partitioned,
     /// The engine's planner, its cost model calibrated on this machine at start.
     Auto,
+    /// The paper's two-speed split (`split_n`, `split_head`): not exact; the
+    /// error it adds is bounded in convo_engine::split.
+    Split,
 }

@@ -335,7 +335,7 @@ impl Flight {
     /// Checks and prepares everything: the library, the engine and its
     /// preparer, kinematics, limits, recording. Allocates all the cycle needs.
     pub fn new(config: FlyConfig) -> Result<(Flight, FlyRest), FlightError> {
-        let library = Arc::new(Library::with_strategy(config.library, config.flight.engine.strategy)?);
+        let library = Arc::new(Library::with_engine(config.library, config.flight.engine)?);
         let initial = match &config.initial {
             None => 0,
             Some(k) => library.index(k).ok_or_else(|| {

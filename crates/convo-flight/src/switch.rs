@@ -55,7 +55,7 @@ use std::time::{Duration, Instant};
 use convo_engine::{CostModel, Engine, EngineState, Form, InputHistory, Kernels, StrategyKind};
 use convo_signatures::SignatureSet;
 
-use crate::config::{EngineStrategy, SwitchMode};
+use crate::config::{ConfigError, EngineConfig, EngineStrategy, SwitchMode};
 use crate::FlightError;
 
 /// States kept ready for `replay` exports.
@@ -87,6 +87,19 @@ impl Library {
         configs: Vec<(String, SignatureSet)>,
         strategy: EngineStrategy,
     ) -> Result<Library, FlightError> {
+        Library::with_engine(configs, EngineConfig { strategy, ..EngineConfig::default() })
+    }
+
+    /// As [`Library::with_strategy`], with the whole `[engine]` table (the
+    /// split's `split_n` and `split_head`, checked here).
+    pub fn with_engine(
+        configs: Vec<(String, SignatureSet)>,
+        engine: EngineConfig,
+    ) -> Result<Library, FlightError> {
+        let strategy = engine.strategy;
+        if strategy == EngineStrategy::Split {
+            check_split(&engine)?;
+        }
         let Some((key0, first)) = configs.first() else {
             return Err(FlightError::Library(
                 "the library holds no configuration; give at least one set to fly".into(),
@@ -141,6 +154,10 @@ impl Library {
             EngineStrategy::Partitioned => {
                 convo_engine::Choice { kind: StrategyKind::PARTITIONED, direct_below: 0 }
             }
+            EngineStrategy::Split => convo_engine::Choice {
+                kind: StrategyKind::Split { n: engine.split_n, head: engine.split_head },
+                direct_below: 0,
+            },
             EngineStrategy::Auto => {
                 let largest =
                     kernels.iter().max_by_key(|k| k.total_taps()).expect("at least one configuration");
@@ -194,6 +211,27 @@ impl Library {
     pub fn integrated(&self, c: usize) -> bool {
         self.kernels(c).output_order().iter().any(|&r| r > 0)
     }
+}
+
+/// The split's parameters: `1 ≤ split_n ≤ 64`, `split_n ≤ split_head ≤ 2²⁰`.
+fn check_split(engine: &EngineConfig) -> Result<(), FlightError> {
+    let invalid = |key: &str, why: String| FlightError::Config(ConfigError::Invalid { key: key.into(), why });
+    if !(1..=64).contains(&engine.split_n) {
+        return Err(invalid(
+            "engine.split_n",
+            format!("must be 1 to 64 cycles per block (the paper uses 4 or 5), got {}", engine.split_n),
+        ));
+    }
+    if !(engine.split_n..=1 << 20).contains(&engine.split_head) {
+        return Err(invalid(
+            "engine.split_head",
+            format!(
+                "must be at least split_n = {} and at most 1048576 taps, got {}",
+                engine.split_n, engine.split_head
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A switch request.

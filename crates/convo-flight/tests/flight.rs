@@ -92,10 +92,15 @@ fn switched_run_with(
     let (a_pairs, b_pairs) = (random_pairs(&mut rng, 2, 2, 60), random_pairs(&mut rng, 2, 2, 90));
     let a = make_set("A", &["a", "b"], &["x", "y"], orders, &a_pairs, DT);
     let b = make_set("B", &["a", "b"], &["x", "y"], orders, &b_pairs, DT);
-    let f = inputs(&mut rng, cycles, 2);
+    let mut f = inputs(&mut rng, cycles, 2);
+    let mut flight = FlightConfig::default();
+    if strategy == EngineStrategy::Split {
+        // Inputs held over each block of split_n cycles: the split is then exact.
+        let n = flight.engine.split_n;
+        f = (0..cycles).map(|k| f[k - k % n].clone()).collect();
+    }
     let dir = tempfile::tempdir().unwrap();
     let rec = dir.path().join("run.csv");
-    let mut flight = FlightConfig::default();
     flight.switching.schedule.push(ScheduledSwitch { at_s: s as f64 * DT, config: "B".into(), mode });
     flight.engine.strategy = strategy;
     let script = Script::from_series(series(&f), vec![]);
@@ -157,6 +162,17 @@ fn switches_with_the_partitioned_strategy_and_the_planner() {
         switched_run_with(strategy, SwitchMode::Continue, &[0, 1], 70, 220, 15);
         switched_run_with(strategy, SwitchMode::Replay, &[1, 0], 120, 260, 16);
     }
+}
+
+/// Both switches with the paper's two-speed split (`[engine] strategy =
+/// "split"`, n = 4, head 16: the kernels of up to 90 taps are split), on
+/// inputs held over its blocks and switches at block boundaries, for which
+/// it is exact (convo_engine::split); its bounded error on other inputs is
+/// the engine's tests'.
+#[test]
+fn switches_with_the_split_strategy() {
+    switched_run_with(EngineStrategy::Split, SwitchMode::Continue, &[0, 0], 72, 220, 17);
+    switched_run_with(EngineStrategy::Split, SwitchMode::Replay, &[0, 0], 120, 260, 18);
 }
 
 /// A source that gives NaN and infinities on some cycles (it breaks the
@@ -248,4 +264,32 @@ fn limited_outputs_never_pass_their_limits() {
     assert!(v[0].abs() <= 50.0 * DT * (1.0 + 1e-9), "the drive starts at rest");
     // The raw output is recorded too, unlimited.
     assert!((0..400).all(|n| x[n] == 40.0 * f[n][0]));
+}
+
+/// `[engine] strategy = "split"` reads its parameters, and refuses impossible
+/// ones naming the key.
+#[test]
+fn split_parameters_are_read_and_checked() {
+    let text = "[engine]\nstrategy = \"split\"\nsplit_n = 5\nsplit_head = 32\n";
+    let flight = FlightConfig::parse(text, "fly.toml").unwrap();
+    assert_eq!(
+        (flight.engine.strategy, flight.engine.split_n, flight.engine.split_head),
+        (EngineStrategy::Split, 5, 32)
+    );
+    let mut rng = Lcg(5);
+    let pairs = random_pairs(&mut rng, 2, 2, 60);
+    for (n, head, key) in
+        [(0, 16, "engine.split_n"), (65, 100, "engine.split_n"), (4, 3, "engine.split_head")]
+    {
+        let set = make_set("A", &["a", "b"], &["x", "y"], &[0, 0], &pairs, DT);
+        let engine = convo_flight::config::EngineConfig {
+            strategy: EngineStrategy::Split,
+            split_n: n,
+            split_head: head,
+        };
+        let err = convo_flight::switch::Library::with_engine(vec![("A".into(), set)], engine)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(key), "{n}, {head}: {err}");
+    }
 }

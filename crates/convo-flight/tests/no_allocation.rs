@@ -168,8 +168,13 @@ fn the_steady_state_cycle_allocates_nothing_even_while_switching() {
 /// set flown from the start afterwards — against the plain convolution sum.
 #[test]
 fn the_real_time_switch_path_allocates_nothing_and_replays_exactly() {
-    // Both strategies (kernels of up to 90 taps reach past the partitioned form's 64-tap head).
-    for strategy in [convo_flight::EngineStrategy::Direct, convo_flight::EngineStrategy::Partitioned] {
+    // Every strategy (kernels of up to 90 taps reach past the partitioned form's 64-tap head
+    // and the split's 16-tap head).
+    for strategy in [
+        convo_flight::EngineStrategy::Direct,
+        convo_flight::EngineStrategy::Partitioned,
+        convo_flight::EngineStrategy::Split,
+    ] {
         switch_path(strategy);
     }
 }
@@ -188,7 +193,11 @@ fn switch_path(strategy: convo_flight::EngineStrategy) {
     // wait_for_switch = false: the real-time behaviour.
     let mut dynamics = Dynamics::new(library, 0, 4096, false);
     let (cycles, s) = (1500, 300);
-    let f: Vec<Vec<f64>> = (0..cycles).map(|_| vec![rng.next(), rng.next()]).collect();
+    let mut f: Vec<Vec<f64>> = (0..cycles).map(|_| vec![rng.next(), rng.next()]).collect();
+    if strategy == convo_flight::EngineStrategy::Split {
+        // Held over the split's blocks of 4 cycles (s too is on a block boundary): then it is exact.
+        f = (0..cycles).map(|k| f[k - k % 4].clone()).collect();
+    }
     let mut out = vec![[0.0f64; 2]; cycles];
     let mut g = [0.0f64; 2];
     let mut corrected_after = None;
