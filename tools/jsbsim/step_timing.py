@@ -143,7 +143,7 @@ def main(argv=None) -> int:
     ap.add_argument("--convo", default=os.environ.get("CONVO_BIN", str(ROOT / "target/release/convo")))
     ap.add_argument("--set", default=None, help="an existing set (skips convo build)")
     ap.add_argument("--build-arg", action="append", default=[],
-                    help="an extra argument to convo build (repeatable; none by default)")
+                    help="an extra argument to convo build, as --build-arg=ARG (repeatable; none by default)")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--verbose", action="store_true", help="JSBSim's chatter on stderr")
     args = ap.parse_args(argv)
