@@ -93,27 +93,25 @@ impl Sampled {
         let a = self.ad.view((s, s), (ns, ns)).into_owned();
         let b = self.bd.view((s, 0), (ns, m)).into_owned();
         let ca = (&self.c * &self.ad).view((0, s), (p, ns)).into_owned();
+        // The head's taps as p × m matrices, k = 0 … head − 1.
+        let (mut power, mut tail_power) = (DMatrix::identity(n, n), DMatrix::identity(ns, ns)); // Ad^k, a^(k−1)
+        let h: Vec<DMatrix<f64>> = (0..head)
+            .map(|k| {
+                if k == 0 {
+                    power = &power * &self.ad;
+                    return &self.c * &self.bd + &self.d;
+                }
+                let w = &self.c * &power * &self.bd - &ca * &tail_power * &b;
+                power = &power * &self.ad;
+                tail_power = &tail_power * &a;
+                w
+            })
+            .collect();
         let mut pairs = Vec::new();
         let mut rows = Vec::new();
-        let mut power = DMatrix::identity(n, n); // Ad^k
-        let mut tail_power = DMatrix::identity(ns, ns); // a^(k−1)
-        let mut taps = vec![vec![vec![0.0; head]; m]; p];
-        for k in 0..head {
-            let w = if k == 0 { &self.c * &self.bd + &self.d } else { &self.c * &power * &self.bd };
-            let t = if k == 0 { DMatrix::zeros(p, m) } else { &ca * &tail_power * &b };
-            for i in 0..p {
-                for j in 0..m {
-                    taps[i][j][k] = w[(i, j)] - t[(i, j)];
-                }
-            }
-            power = &power * &self.ad;
-            if k >= 1 {
-                tail_power = &tail_power * &a;
-            }
-        }
         for i in 0..p {
             for j in 0..m {
-                pairs.push(PairKernel { input: j, output: i, taps: taps[i][j].clone() });
+                pairs.push(PairKernel { input: j, output: i, taps: h.iter().map(|w| w[(i, j)]).collect() });
                 if ns > 0 {
                     rows.push(TailRow { input: j, output: i, c: ca.row(i).iter().copied().collect() });
                 }
