@@ -15,11 +15,17 @@
 //! moves to the front of the pending buffer for the next block. The kernels'
 //! spectra are made once.
 //!
+//! A modal tail ([`crate::tail`]) is run beside, cycle by cycle, as the
+//! engine runs it ([`crate::bank`]): its share of each cycle's `z` is added
+//! before the integrators, then the cycle's inputs are folded into the slow
+//! states (`O(N·tail cost)`).
+//!
 //! Cost: `O((m + p)·N·log n + pairs·N)` for `N` cycles, against
 //! `O(N·Σ L)` cycle by cycle; memory `O((m + p)·n + pairs·n)` whatever `N`.
 //! Rounding: each output's error is of order `ε·log₂n·Σ|v|·max|F|` before
 //! the integrators.
 
+use crate::bank::TailStates;
 use crate::fft::{multiply_add, Complex64, RealFft};
 use crate::switch::integrate;
 use crate::{Kernels, MAX_ORDER};
@@ -45,6 +51,10 @@ pub struct BlockConvolver {
     /// Stored-form outputs still collecting overlap: `n` rows of `p`.
     pending: Vec<f64>,
     acc: Vec<[f64; MAX_ORDER]>,
+    /// The modal tail's states (its slot takes the inputs) and its share of a cycle.
+    tail: TailStates,
+    tail_slot: usize,
+    tail_z: Vec<f64>,
 }
 
 impl BlockConvolver {
@@ -78,6 +88,9 @@ impl BlockConvolver {
             pending: vec![0.0; n * p],
             acc: vec![[0.0; MAX_ORDER]; p],
             fft,
+            tail: TailStates::zeroed(kernels.tail.as_ref().map(|t| t.bank.clone())),
+            tail_slot: kernels.tail.as_ref().map_or(0, |t| t.slot),
+            tail_z: vec![0.0; p],
         }
     }
 
@@ -127,7 +140,12 @@ impl BlockConvolver {
                 self.pending[t * p + i] += v;
             }
         }
-        for row in self.pending[..len * p].chunks_exact(p) {
+        for (row, f) in self.pending[..len * p].chunks_exact_mut(p).zip(f.chunks_exact(m)) {
+            if self.tail.bank().is_some() {
+                self.tail.contribution(&mut self.tail_z, |_| true);
+                row.iter_mut().zip(&self.tail_z).for_each(|(z, t)| *z += t);
+                self.tail.step(self.tail_slot, Some(f));
+            }
             for (i, z) in row.iter().enumerate() {
                 out.push(integrate(&mut self.acc[i], self.order[i] as usize, *z));
             }

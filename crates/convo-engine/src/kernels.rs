@@ -192,7 +192,8 @@ impl Kernels {
         self.pairs.len()
     }
 
-    /// The stored-form taps of pair (`output`, `input`), if present.
+    /// The stored-form taps of pair (`output`, `input`), if present (its FIR
+    /// head, for a configuration with a modal tail).
     pub fn taps(&self, output: usize, input: usize) -> Option<&[f64]> {
         self.pairs
             .iter()

@@ -47,6 +47,18 @@ fn long_run_with_integrators_matches_the_zoh_recursion() {
     assert_eq!(k.tail_multiply_adds(), 2 * (22 + 6) + 4 * 6);
 }
 
+#[test]
+fn batch_convolution_runs_the_tail_too() {
+    let sys = sampled(9, true);
+    let spec = sys.split(HEAD).raised_to(&[0, 1, 0]).unwrap();
+    let inputs = random_inputs(9, 3, 3000);
+    let flat: Vec<f64> = inputs.iter().flatten().copied().collect();
+    let z = convo_engine::batch::convolve(&Kernels::new(&spec).unwrap(), &flat);
+    let got: Vec<Vec<f64>> = z.chunks(3).map(|r| r.to_vec()).collect();
+    let e = rel_err(&got, &sys.simulate(&inputs));
+    assert!(e < 1e-12, "{e:e}");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(8))]
     #[test]
