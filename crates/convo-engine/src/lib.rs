@@ -169,7 +169,8 @@ use switch::integrate;
 ///
 /// A strategy computes `z_i = Σ_j Σ_K F_j,K · v_ij[N−K]` for the stored-form
 /// kernels `v` (the kernels already differenced to their output's order); the
-/// [`Engine`] does the integration. The contract is the paper's split:
+/// [`Engine`] does the integration, and flies a modal tail ([`bank`]) beside
+/// the strategy, which folds the FIR heads only. The contract is the paper's split:
 /// `respond` may only do the multiply-adds of the current input with the first
 /// tap; everything else belongs in `advance`.
 ///
