@@ -4,7 +4,8 @@
 //! A [`TailBank`] holds one *slot* per configuration of a library (a
 //! configuration without a tail has an empty slot); it is made once, off the
 //! cycle thread, and shared (`Arc`) by the configurations' [`crate::Kernels`],
-//! so that switching compares pointers only. For slot `s` with transition
+//! so that switching compares pointers only (kernels prepared apart from
+//! the same specs are compared by content, without allocating). For slot `s` with transition
 //! `a_s`, input matrix `b_s` and rows `c_s,ij`, every input `j` has its own
 //! slow state, advanced once per cycle after the strategy's `advance`:
 //!
@@ -145,6 +146,13 @@ impl TailBank {
     }
 }
 
+/// Whether two banks are one: the same pointer (a library's, the usual case:
+/// no work), or equal contents (kernels prepared again from the same specs;
+/// compared without allocating).
+pub(crate) fn same(a: &Arc<TailBank>, b: &Arc<TailBank>) -> bool {
+    Arc::ptr_eq(a, b) || a == b
+}
+
 /// The tail of one configuration's kernels: the bank and its slot.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct TailRef {
@@ -214,7 +222,7 @@ impl TailStates {
     pub(crate) fn same_bank(&self, other: &TailStates) -> bool {
         match (&self.bank, &other.bank) {
             (None, None) => true,
-            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (Some(a), Some(b)) => same(a, b),
             _ => false,
         }
     }
@@ -223,7 +231,7 @@ impl TailStates {
     pub(crate) fn slot_of(&self, tail: Option<&TailRef>) -> Option<usize> {
         match (&self.bank, tail) {
             (None, None) => Some(0),
-            (Some(a), Some(t)) if Arc::ptr_eq(a, &t.bank) => Some(t.slot),
+            (Some(a), Some(t)) if same(a, &t.bank) => Some(t.slot),
             _ => None,
         }
     }

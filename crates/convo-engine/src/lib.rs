@@ -133,8 +133,8 @@
 //! take no lock and make no system call; all memory is sized when the engine
 //! (or the [`Kernels`] and [`EngineState`] handed to it) is made. The modal
 //! tails' states are sized for every slot of the bank when the engine is
-//! made, and a switch compares the bank's pointer only (no reference count
-//! is touched on the cycle). Inputs must
+//! made, and a switch compares the bank's pointer (its contents if prepared
+//! apart; no reference count is touched on the cycle). Inputs must
 //! be finite: guarding against non-finite samples is the caller's job (the
 //! flight loop never passes one).
 

@@ -345,7 +345,7 @@ impl EngineState {
         let shadow = match (&kernels.tail, &history.tails) {
             (None, _) => None,
             (Some(t), _) if t.bank.n_states(t.slot) == 0 => None,
-            (Some(t), Some(s)) if std::sync::Arc::ptr_eq(&t.bank, s.bank()) => Some((t.slot, s)),
+            (Some(t), Some(s)) if crate::bank::same(&t.bank, s.bank()) => Some((t.slot, s)),
             (Some(_), _) => return Err(SwitchError::HistoryWithoutTails),
         };
         let mut state = EngineState::zeroed(kernels);

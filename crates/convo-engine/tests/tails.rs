@@ -214,6 +214,9 @@ fn tails_refuse_what_they_cannot_do() {
     let mut foreign = Engine::new(&specs[0].raised_to(&[0, 1, 0]).unwrap()).unwrap().zeroed_state();
     assert_eq!(engine.import_state(&foreign), Err(SwitchError::TailBankDiffers));
     assert_eq!(engine.add_state(&mut foreign), Err(SwitchError::TailBankDiffers));
+    // Kernels prepared again from the same specs are the same library.
+    let mut again = Kernels::for_configurations(&specs).unwrap().swap_remove(1);
+    assert_eq!(engine.switch_continue(&mut again), Ok(()));
     // A singular transition cannot raise an output's tail.
     let mut singular = specs[0].clone();
     let t = singular.tail.as_mut().unwrap();
