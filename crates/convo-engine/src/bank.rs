@@ -173,6 +173,8 @@ pub struct TailStates {
     scratch: Vec<f64>,
     /// Work space of a free run (`p·(1 + MAX_ORDER)`).
     free: Vec<f64>,
+    /// Work space of a power of `a` (`2·n² + n`).
+    power: Vec<f64>,
 }
 
 impl PartialEq for TailStates {
@@ -199,6 +201,7 @@ impl TailStates {
             zero: vec![true; slots],
             scratch: vec![0.0; n_max],
             free: vec![0.0; p * (1 + MAX_ORDER)],
+            power: vec![0.0; 2 * n_max * n_max + n_max],
         }
     }
 
@@ -302,12 +305,18 @@ impl TailStates {
     /// Carries the states `cycles` cycles on with every input zero and adds
     /// what the tail gives the integrated outputs meanwhile to `integrators`
     /// (superposed: the caller has run the partial answers through them).
-    /// O(cycles × tail cost) until every state is zero. No allocation.
+    /// Without integrated outputs with a tail, `x ← a^cycles·x` by repeated
+    /// squaring, O(log cycles × n³); with them, O(cycles × tail cost) until
+    /// every state is zero. No allocation.
     pub(crate) fn advance_free(&mut self, cycles: u64, order: &[u8], integrators: &mut [[f64; MAX_ORDER]]) {
         let Some(bank) = self.bank.clone() else { return };
         let p = order.len();
         let integrated = |i: usize| order[i] > 0;
         let has_integrated = bank.slots.iter().any(|s| s.rows.iter().any(|&(o, _)| integrated(o)));
+        if !has_integrated && cycles > 8 {
+            self.power_free(&bank, cycles);
+            return;
+        }
         // Moving the work space out and back allocates nothing.
         let mut free = std::mem::take(&mut self.free);
         let (zt, acc) = free.split_at_mut(p);
@@ -337,6 +346,43 @@ impl TailStates {
             }
         }
         self.free = free;
+    }
+
+    /// `x ← a^cycles·x` for every non-zero state, by repeated squaring. No allocation.
+    fn power_free(&mut self, bank: &TailBank, cycles: u64) {
+        let m = bank.n_inputs;
+        for (s, slot) in bank.slots.iter().enumerate() {
+            let n = slot.n;
+            if n == 0 || (0..m).all(|j| self.zero[s * m + j]) {
+                continue;
+            }
+            let (pw, rest) = self.power.split_at_mut(n * n);
+            let (sq, t) = rest.split_at_mut(n * n);
+            pw.copy_from_slice(&slot.a);
+            let mut k = cycles;
+            loop {
+                if k & 1 == 1 {
+                    for j in (0..m).filter(|&j| !self.zero[s * m + j]) {
+                        let x = &mut self.x[self.offset[s] + j * n..][..n];
+                        for (r, tr) in t[..n].iter_mut().enumerate() {
+                            *tr = pw[r * n..][..n].iter().zip(x.iter()).map(|(a, x)| a * x).sum();
+                        }
+                        x.copy_from_slice(&t[..n]);
+                    }
+                }
+                k >>= 1;
+                if k == 0 {
+                    break;
+                }
+                for r in 0..n {
+                    for c in 0..n {
+                        sq[r * n + c] = (0..n).map(|l| pw[r * n + l] * pw[l * n + c]).sum();
+                    }
+                }
+                pw.copy_from_slice(sq);
+            }
+        }
+        self.mark();
     }
 }
 

@@ -82,7 +82,8 @@
 //!    [`crate::Engine::add_state`]: `Δ` is carried from `S` to `N` by free
 //!    evolution (no input: the ring shifts and the integrators run on,
 //!    [`EngineState::advance_free`], O(C) whatever `N − S`; with tails the
-//!    slow states evolve too, O(N − S) tail steps while they are not zero) and added.
+//!    slow states evolve too: `x ← a^(N−S)·x` by repeated squaring, or, where
+//!    an integrated output has a tail, N − S tail steps while they are not zero) and added.
 //!
 //! From `N` on the engine is exactly in the state the new configuration would
 //! have after all inputs; between `S` and `N` it flew `continue`. Every step on

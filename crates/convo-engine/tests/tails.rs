@@ -199,6 +199,38 @@ fn replay_switch_with_tails_is_as_if_flown_all_along() {
 }
 
 #[test]
+fn a_replay_correction_carried_far_by_free_evolution_stays_exact() {
+    // Outputs of order 0 only: the tails' free evolution is a power of `a` (repeated squaring).
+    let (a, b) = (sampled(21, true), sampled(22, false));
+    let kernels = Kernels::for_configurations(&[a.split(HEAD), b.split(HEAD)]).unwrap();
+    let (s, n, cycles) = (1200usize, 2700usize, 3500usize);
+    let inputs = random_inputs(21, 3, cycles);
+    let mut history = InputHistory::with_tails(3, HEAD + 1, &kernels[0]);
+    let mut engine = Engine::from_kernels(kernels[0].clone());
+    let mut next = kernels[1].clone();
+    let mut delta = None;
+    let mut out = Vec::new();
+    for (k, u) in inputs.iter().enumerate() {
+        if k == s {
+            let mut x = engine.zeroed_state();
+            engine.export_state(&mut x).unwrap();
+            engine.switch_continue(&mut next).unwrap();
+            delta = Some(EngineState::replay_correction(&kernels[1], &history, &x).unwrap());
+        }
+        if k == n {
+            engine.add_state(delta.as_mut().unwrap()).unwrap(); // carried 1500 cycles
+        }
+        let mut g = vec![0.0; 3];
+        engine.respond(u, &mut g);
+        engine.advance();
+        history.push(u);
+        out.push(g);
+    }
+    let e = rel_err(&out[n..], &b.simulate(&inputs)[n..]);
+    assert!(e < 1e-11, "{e:e}");
+}
+
+#[test]
 fn tails_refuse_what_they_cannot_do() {
     let (_, specs) = library();
     let kernels = Kernels::for_configurations(&specs).unwrap();
