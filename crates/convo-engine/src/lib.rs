@@ -135,8 +135,8 @@
 //! take no lock and make no system call; all memory is sized when the engine
 //! (or the [`Kernels`] and [`EngineState`] handed to it) is made. The modal
 //! tails' states are sized for every slot of the bank when the engine is
-//! made, and a switch compares the bank's pointer only (no reference count
-//! is touched on the cycle). Inputs must
+//! made, and a switch compares the bank's pointer (its contents if prepared
+//! apart; no reference count is touched on the cycle). Inputs must
 //! be finite: guarding against non-finite samples is the caller's job (the
 //! flight loop never passes one).
 
@@ -173,7 +173,8 @@ use switch::integrate;
 ///
 /// A strategy computes `z_i = Σ_j Σ_K F_j,K · v_ij[N−K]` for the stored-form
 /// kernels `v` (the kernels already differenced to their output's order); the
-/// [`Engine`] does the integration. The contract is the paper's split:
+/// [`Engine`] does the integration, and flies a modal tail ([`bank`]) beside
+/// the strategy, which folds the FIR heads only. The contract is the paper's split:
 /// `respond` may only do the multiply-adds of the current input with the first
 /// tap; everything else belongs in `advance`.
 ///

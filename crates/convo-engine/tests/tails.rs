@@ -47,6 +47,18 @@ fn long_run_with_integrators_matches_the_zoh_recursion() {
     assert_eq!(k.tail_multiply_adds(), 2 * (22 + 6) + 4 * 6);
 }
 
+#[test]
+fn batch_convolution_runs_the_tail_too() {
+    let sys = sampled(9, true);
+    let spec = sys.split(HEAD).raised_to(&[0, 1, 0]).unwrap();
+    let inputs = random_inputs(9, 3, 3000);
+    let flat: Vec<f64> = inputs.iter().flatten().copied().collect();
+    let z = convo_engine::batch::convolve(&Kernels::new(&spec).unwrap(), &flat);
+    let got: Vec<Vec<f64>> = z.chunks(3).map(|r| r.to_vec()).collect();
+    let e = rel_err(&got, &sys.simulate(&inputs));
+    assert!(e < 1e-12, "{e:e}");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(8))]
     #[test]
@@ -187,6 +199,38 @@ fn replay_switch_with_tails_is_as_if_flown_all_along() {
 }
 
 #[test]
+fn a_replay_correction_carried_far_by_free_evolution_stays_exact() {
+    // Outputs of order 0 only: the tails' free evolution is a power of `a` (repeated squaring).
+    let (a, b) = (sampled(21, true), sampled(22, false));
+    let kernels = Kernels::for_configurations(&[a.split(HEAD), b.split(HEAD)]).unwrap();
+    let (s, n, cycles) = (1200usize, 2700usize, 3500usize);
+    let inputs = random_inputs(21, 3, cycles);
+    let mut history = InputHistory::with_tails(3, HEAD + 1, &kernels[0]);
+    let mut engine = Engine::from_kernels(kernels[0].clone());
+    let mut next = kernels[1].clone();
+    let mut delta = None;
+    let mut out = Vec::new();
+    for (k, u) in inputs.iter().enumerate() {
+        if k == s {
+            let mut x = engine.zeroed_state();
+            engine.export_state(&mut x).unwrap();
+            engine.switch_continue(&mut next).unwrap();
+            delta = Some(EngineState::replay_correction(&kernels[1], &history, &x).unwrap());
+        }
+        if k == n {
+            engine.add_state(delta.as_mut().unwrap()).unwrap(); // carried 1500 cycles
+        }
+        let mut g = vec![0.0; 3];
+        engine.respond(u, &mut g);
+        engine.advance();
+        history.push(u);
+        out.push(g);
+    }
+    let e = rel_err(&out[n..], &b.simulate(&inputs)[n..]);
+    assert!(e < 1e-11, "{e:e}");
+}
+
+#[test]
 fn tails_refuse_what_they_cannot_do() {
     let (_, specs) = library();
     let kernels = Kernels::for_configurations(&specs).unwrap();
@@ -202,6 +246,9 @@ fn tails_refuse_what_they_cannot_do() {
     let mut foreign = Engine::new(&specs[0].raised_to(&[0, 1, 0]).unwrap()).unwrap().zeroed_state();
     assert_eq!(engine.import_state(&foreign), Err(SwitchError::TailBankDiffers));
     assert_eq!(engine.add_state(&mut foreign), Err(SwitchError::TailBankDiffers));
+    // Kernels prepared again from the same specs are the same library.
+    let mut again = Kernels::for_configurations(&specs).unwrap().swap_remove(1);
+    assert_eq!(engine.switch_continue(&mut again), Ok(()));
     // A singular transition cannot raise an output's tail.
     let mut singular = specs[0].clone();
     let t = singular.tail.as_mut().unwrap();
