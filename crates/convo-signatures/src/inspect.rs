@@ -284,7 +284,7 @@ impl fmt::Display for Inspection {
             let moduli: Vec<String> = t.moduli.iter().map(|m| format!("{m:.9}")).collect();
             writeln!(
                 f,
-                "modal tail (pairs marked *): {} states, {} rows; eigenvalue moduli {}; slowest mode's time constant {} s; {} multiply-adds per cycle besides the FIR taps",
+                "modal tail (pairs marked *: peak and final over head and tail): {} states, {} rows; eigenvalue moduli {}; slowest mode's time constant {} s; {} multiply-adds per cycle besides the FIR taps",
                 t.states,
                 t.rows,
                 if moduli.is_empty() { "none".to_string() } else { moduli.join(", ") },

@@ -555,6 +555,31 @@ fn an_override_replaces_its_pair_whole_and_two_tails_merge_exactly() {
 }
 
 #[test]
+fn library_add_picks_a_pair_whose_tail_alone_differs_and_save_refuses_a_bad_tail() {
+    let baseline = tailed_set();
+    // Only g->q's tail row changes (its head is the same): the pick sees the tail.
+    let mut from = baseline.clone();
+    from.tail.as_mut().unwrap().rows[1].c[0] = 0.06;
+    let dir = tempfile::tempdir().unwrap();
+    let lib = dir.path().join("p.lib");
+    Library::create(&lib, "lib", "", &baseline).unwrap();
+    let taken = Library::add(&lib, "c", "", &from, "test", Pick::Differing(1e-9)).unwrap();
+    assert_eq!(taken, vec!["g->q".to_string()]);
+    // The configuration's set holds g->q's row (its own tail: input g's column of b only).
+    let c = &Library::open(&lib).unwrap().configurations[0].overrides;
+    let t = c.tail.as_ref().unwrap();
+    assert_eq!((c.inputs.len(), t.b.clone(), t.rows.len()), (1, vec![0.5, 0.2, 0.0], 1));
+    assert_eq!(t.rows[0].c, vec![0.06, 0.0, 0.0]);
+
+    // A tail row of the wrong size is refused before anything is written.
+    let mut bad = baseline.clone();
+    bad.tail.as_mut().unwrap().rows[0].c.pop();
+    let e = save(&bad, dir.path().join("bad.set")).unwrap_err().to_string();
+    assert!(e.contains("tail row 0") && e.contains("2 coefficients"), "{e}");
+    assert!(!dir.path().join("bad.set").exists());
+}
+
+#[test]
 fn a_configuration_that_would_raise_a_tailed_pair_is_refused() {
     let baseline = tailed_set();
     // g->q from a set where q is integrated once: q's other pairs (e->q has a tail) would be raised.
@@ -588,7 +613,7 @@ fn inspect_shows_the_tail_and_the_format_version() {
     assert!(table.lines().next().unwrap().ends_with("format version 2"), "{table}");
     assert!(table.contains("e->q*") && table.contains("g->h ") && !table.contains("g->h*"), "{table}");
     assert!(
-        table.contains("modal tail (pairs marked *): 3 states, 3 rows") && table.contains("33 multiply-adds"),
+        table.contains("head and tail): 3 states, 3 rows") && table.contains("33 multiply-adds"),
         "{table}"
     );
     // e->q's final: the head's sum plus the tail's, c·(I − a)⁻¹·b over the decaying block — for
