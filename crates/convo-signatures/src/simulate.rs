@@ -132,12 +132,11 @@ impl TailRecursion {
             }
             *o += v;
         }
-        for j in 0..self.m {
-            let x = &mut self.x[j * n..(j + 1) * n];
+        for (j, (x, fj)) in self.x.chunks_exact_mut(n).zip(f).enumerate() {
             for (q, next) in self.next.iter_mut().enumerate() {
                 let a = &self.tail.a[q * n..(q + 1) * n];
                 *next = a.iter().zip(x.iter()).map(|(a, x)| a * x).sum::<f64>()
-                    + self.tail.b[q * self.m + j] * f[j];
+                    + self.tail.b[q * self.m + j] * fj;
             }
             x.copy_from_slice(&self.next);
         }
@@ -245,14 +244,17 @@ pub fn simulate_stream<R: std::io::Read>(
     /// What runs the blocks: the real-time engine row by row, or block FFT.
     enum Runner {
         Engine(Engine),
-        Fft(convo_engine::batch::BlockConvolver, Option<TailRecursion>),
+        Fft(Box<convo_engine::batch::BlockConvolver>, Option<TailRecursion>),
     }
     let spec_error = |source| SimulateError::Spec { set: set.name.clone(), source };
     let (m, p) = (set.inputs.len(), set.outputs.len());
     let mut runner = match method {
         Method::BlockFft if m > 0 => {
             let kernels = convo_engine::Kernels::new(&set.engine_spec()).map_err(spec_error)?;
-            Runner::Fft(convo_engine::batch::BlockConvolver::new(&kernels, None), TailRecursion::new(set))
+            Runner::Fft(
+                Box::new(convo_engine::batch::BlockConvolver::new(&kernels, None)),
+                TailRecursion::new(set),
+            )
         }
         _ => Runner::Engine(engine(set)?),
     };

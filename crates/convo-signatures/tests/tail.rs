@@ -404,10 +404,10 @@ fn batch_simulation_of_a_tailed_set_is_the_convolution_of_its_whole_kernel() {
     let scale = want.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     let inputs = InputSeries { dt: 0.1, t0: 0.0, n_inputs: 2, values: f.concat() };
     let got = simulate_with(&set, &inputs, Method::BlockFft).unwrap();
-    for n in 0..rows {
+    assert_eq!(got.values.len(), 2 * rows);
+    for (n, (g, w)) in got.values.chunks_exact(2).zip(&want).enumerate() {
         for i in 0..2 {
-            let (g, w) = (got.values[n * 2 + i], want[n][i]);
-            assert!((g - w).abs() < 1e-12 * scale, "row {n}, output {i}: {g} vs {w}");
+            assert!((g[i] - w[i]).abs() < 1e-12 * scale, "row {n}, output {i}: {} vs {}", g[i], w[i]);
         }
     }
     // Streamed, a block at a time (the state carried from block to block), with the trims.
