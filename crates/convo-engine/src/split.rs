@@ -108,10 +108,20 @@
 //! incomplete block), and the flight after a switch stays within `B`.
 //! Importing a state (`Replace`) drops the pending work (the state carries
 //! the whole memory); adding one (`Add`, the `replay` correction) keeps it.
+//!
+//! ## In the planner
+//!
+//! [`plan`](crate::plan()) chooses among exact strategies only. [`plan_within`]
+//! also considers splits (`n` of 2 to 8, heads `n` to 64 taps), costed as
+//! the direct form's taps per cycle ([`SplitForm::work_per_cycle`], worst
+//! cycle with the seam), admitting one only if its guaranteed bound,
+//! relative to `Σ_j Σ_k |v_ij[k]|·F̂` of every output (the normalisation of
+//! the plan's rounding bound), is within the tolerance the user allows.
 
 use crate::direct::{fold_group, DirectForm, FUSE};
+use crate::form::Choice;
 use crate::switch::{PartialAnswers, SwitchError};
-use crate::{EngineSpec, Kernels, Load, PairKernel, Strategy};
+use crate::{CostModel, EngineSpec, Kernels, Load, PairKernel, Plan, Strategy, StrategyKind};
 
 /// One split pair: its place in the whole kernels and in the coarse taps.
 #[derive(Clone, Debug)]
@@ -251,6 +261,75 @@ impl SplitForm {
                 .map(|q| ((self.n * (self.n - 1)) / 2 + q.len - self.h) as f64 / n)
                 .sum::<f64>()
     }
+}
+
+/// The plan for `kernels` when the user allows an error of `tolerance`
+/// relative to `Σ|v|·F̂` per output, for inputs changing by at most
+/// `max_step / F̂` per cycle (`f64::INFINITY` if unknown): [`crate::plan()`]'s
+/// exact choice, or a cheaper split within the tolerance (module doc). Returns
+/// the plan and its error bound (0 for an exact strategy, rounding aside).
+pub fn plan_within(kernels: &Kernels, model: &CostModel, tolerance: f64, max_step: f64) -> (Plan, f64) {
+    let exact = crate::plan(kernels, model);
+    let mut best = (exact, 0.0);
+    if tolerance.is_nan() || tolerance <= 0.0 {
+        return best;
+    }
+    let p = kernels.n_outputs();
+    let mut scale = vec![0.0; p];
+    for (output, _, v) in kernels.iter() {
+        scale[output] += v.iter().map(|x| x.abs()).sum::<f64>();
+    }
+    for n in [2, 3, 4, 5, 6, 8] {
+        for head in [n, 8, 16, 32, 64].into_iter().filter(|&h| h >= n) {
+            let (mean, worst, bound, split) = candidate(kernels, n, head, max_step);
+            let relative =
+                bound.iter().zip(&scale).map(|(b, s)| if *s > 0.0 { b / s } else { 0.0 }).fold(0.0, f64::max);
+            let (mean_ns, worst_ns) = (model.tap_ns * mean, model.tap_ns * worst);
+            if split == 0 || relative > tolerance || mean_ns >= best.0.mean_ns || worst_ns > 2.0 * mean_ns {
+                continue;
+            }
+            let longest = kernels.capacity.iter().copied().max().unwrap_or(1);
+            best = (
+                Plan {
+                    choice: Choice { kind: StrategyKind::Split { n, head }, direct_below: 0 },
+                    layout: None,
+                    mean_ns,
+                    worst_ns,
+                    direct_ns: best.0.direct_ns,
+                    direct_pairs: kernels.n_pairs() - split,
+                    partitioned_pairs: 0,
+                    rounding_bound: f64::EPSILON / 2.0 * longest as f64,
+                },
+                relative,
+            );
+        }
+    }
+    best
+}
+
+/// Mean and worst multiply-adds per cycle, the guaranteed bound per output
+/// (`F̂ = 1`) and the pairs split, of the split `(n, head)` of `kernels`,
+/// without preparing it.
+fn candidate(kernels: &Kernels, n: usize, head: usize, max_step: f64) -> (f64, f64, Vec<f64>, usize) {
+    let h = head.max(n);
+    let factor = 1.0f64.min((n - 1) as f64 / 2.0 * max_step);
+    let seam = (n * (n - 1) / 2) as f64;
+    let (mut mean, mut worst, mut split) = (0.0, 0.0, 0);
+    let mut bound = vec![0.0; kernels.n_outputs()];
+    let longest = kernels.pairs.iter().map(|p| p.len.saturating_sub(h)).max().unwrap_or(0);
+    let run = longest.div_ceil(n) as f64;
+    for (output, _, v) in kernels.iter() {
+        if kernels.order[output] == 0 && v.len() > h + n {
+            mean += h as f64 + (seam + (v.len() - h) as f64) / n as f64;
+            worst += h as f64 + seam + run;
+            bound[output] += factor * variation_bound(v, n, h);
+            split += 1;
+        } else {
+            mean += v.len() as f64;
+            worst += v.len() as f64;
+        }
+    }
+    (mean, worst, bound, split)
 }
 
 /// `a[d] = (1/n) Σ_{r<n} v[d − r]` for `d = D … L + n − 2` (`D = H + n − 1`, `v[k ≥ L] = 0`).

@@ -321,3 +321,44 @@ fn a_split_engine_refuses_another_strategy_s_form() {
         Form::for_configurations(&[a, b], StrategyKind::Split { n: 5, head: 8 }).unwrap().remove(1);
     assert!(engine.switch_form(&mut other_n).is_err());
 }
+
+#[test]
+fn the_planner_splits_only_within_the_allowed_error_and_keeps_its_bound() {
+    let spec = EngineSpec {
+        n_inputs: 2,
+        n_outputs: 2,
+        output_order: vec![0, 0],
+        pairs: (0..4)
+            .map(|c| PairKernel { input: c % 2, output: c / 2, taps: smooth_kernel(700, c) })
+            .collect(),
+        tail: None,
+    };
+    let kernels = Kernels::new(&spec).unwrap();
+    // A model where transforms are dear, so the exact choice is the direct form.
+    let model = convo_engine::CostModel { tap_ns: 1.0, bin_ns: 50.0, fft_ns: vec![(16, 1e6), (4096, 1e9)] };
+    let (exact, bound) = convo_engine::split::plan_within(&kernels, &model, 0.0, f64::INFINITY);
+    assert_eq!((exact.choice.kind, bound), (StrategyKind::Direct, 0.0));
+    let too_tight = convo_engine::split::plan_within(&kernels, &model, 1e-6, f64::INFINITY);
+    assert_eq!(too_tight.0.choice.kind, StrategyKind::Direct);
+    let tol = 0.1;
+    let (plan, bound) = convo_engine::split::plan_within(&kernels, &model, tol, f64::INFINITY);
+    assert!(matches!(plan.choice.kind, StrategyKind::Split { .. }), "{plan:?}");
+    assert!(
+        bound <= tol && plan.mean_ns < 0.6 * exact.mean_ns && plan.worst_ns <= 2.0 * plan.mean_ns,
+        "{plan:?}"
+    );
+    // Flown: within the stated bound of the convolution sum, relative to Σ|v| of each output.
+    let x: Vec<Vec<f64>> =
+        (0..900).map(|k| vec![((k * 7919) % 101) as f64 / 50.0 - 1.0, ((k as f64) * 0.3).cos()]).collect();
+    let got = fly(&mut Engine::from_form(plan.prepare(kernels)), &x);
+    let want = convolution(&spec, &spec, usize::MAX, &x);
+    for (i, e) in worst(&got, &want).into_iter().enumerate() {
+        let scale: f64 = spec
+            .pairs
+            .iter()
+            .filter(|p| p.output == i)
+            .map(|p| p.taps.iter().map(|v| v.abs()).sum::<f64>())
+            .sum();
+        assert!(e <= bound * scale + ROUND, "output {i}: error {e} > {}", bound * scale);
+    }
+}

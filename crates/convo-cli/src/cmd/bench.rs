@@ -150,6 +150,10 @@ pub fn plan_line(p: &Plan) -> String {
             p.direct_pairs,
             p.partitioned_pairs
         ),
+        (convo_engine::StrategyKind::Split { n, head }, _) => format!(
+            "split (the paper's two-speed split: head {head} taps every cycle, the tail every {n} cycles; {} pairs whole)",
+            p.direct_pairs
+        ),
         _ => "direct (every tap folded every cycle)".to_string(),
     };
     format!(
