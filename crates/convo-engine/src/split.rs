@@ -466,11 +466,11 @@ impl Split {
         for r in 0..filled {
             // Input F_K, K = now − filled + r: taps v[H …] for cycles K + H …
             let ahead = h + r - filled;
-            for i in 0..form.n_outputs() {
+            for (i, &head) in heads.iter().enumerate() {
                 let pairs = &form.pairs[form.by_output[i]..form.by_output[i + 1]];
                 let ring = rings.output_mut(i);
                 let c = ring.len();
-                fold_pairs(ring, (heads[i] + ahead) % c, pairs, |p| {
+                fold_pairs(ring, (head + ahead) % c, pairs, |p| {
                     (&form.kernels.taps[p.taps + h..p.taps + p.len], self.collect[p.input * n + r])
                 });
             }
