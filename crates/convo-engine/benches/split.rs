@@ -130,6 +130,40 @@ fn report() {
     }
 }
 
+/// The `continue` switch on set (b): the split completes its pending block
+/// on the cycle thread (module doc); 50 switches 37 cycles apart, median.
+fn switch_times() {
+    let s = scenarios().swap_remove(1);
+    let m = s.spec.n_inputs;
+    let mut other = s.spec.clone();
+    other.pairs.iter_mut().for_each(|p| p.taps.iter_mut().for_each(|v| *v *= -0.5));
+    for kind in [StrategyKind::Split { n: 4, head: 16 }, StrategyKind::Split { n: 5, head: 64 }] {
+        let mut forms = Form::for_configurations(&[s.spec.clone(), other.clone()], kind).unwrap();
+        let mut next = forms.pop().unwrap();
+        let mut engine = warmed(Engine::from_form(forms.pop().unwrap()), m, 2_000);
+        let mut out = vec![0.0; s.spec.n_outputs];
+        let mut times: Vec<f64> = (0..50)
+            .map(|k| {
+                for n in 0..37 {
+                    engine.respond(&inputs(m, 37 * k + n), &mut out);
+                    engine.advance();
+                }
+                let t0 = Instant::now();
+                engine.switch_form(&mut next).unwrap();
+                t0.elapsed().as_nanos() as f64
+            })
+            .collect();
+        times.sort_by(f64::total_cmp);
+        println!(
+            "  {} switch_form on {}: min {:.1} µs, median {:.1} µs",
+            label(kind),
+            s.name,
+            times[0] / 1e3,
+            times[25] / 1e3
+        );
+    }
+}
+
 fn bench_split(c: &mut Criterion) {
     for s in scenarios() {
         let (m, p) = (s.spec.n_inputs, s.spec.n_outputs);
@@ -169,6 +203,7 @@ criterion_group! {
 fn main() {
     if !std::env::args().any(|a| a == "--list" || a == "--test") {
         report();
+        switch_times();
     }
     benches();
     Criterion::default().configure_from_args().final_summary();

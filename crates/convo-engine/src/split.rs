@@ -105,7 +105,10 @@
 //! of up to `(n − 1)(L − H)` multiply-adds per pair on that cycle). The next
 //! block then starts at that cycle. So the exported partial answers are the
 //! split's answer for past inputs (within the bound above, exact for the last
-//! incomplete block), and the flight after a switch stays within `B`.
+//! incomplete block). After a `continue` switch the error stays within
+//! `B_old + B_new` (the old kernels' windows and the new ones' are disjoint),
+//! and within `B_new` once the old inputs have left the rings; after a
+//! `replay` correction, within `B_new`.
 //! Importing a state (`Replace`) drops the pending work (the state carries
 //! the whole memory); adding one (`Add`, the `replay` correction) keeps it.
 //!
