@@ -186,7 +186,7 @@ def main(argv=None) -> int:
           f"{args.steps} steps / cycles; load average {load0[0]:.2f} -> {load1[0]:.2f} "
           f"({os.cpu_count()} CPUs)")
     if "build_s" in c:
-        print(f"convo build {args.model} {' '.join(args.build_arg)}: {c['build_s']:.1f} s, "
+        print(f"convo build {' '.join([args.model, *args.build_arg])}: {c['build_s']:.1f} s, "
               f"{c['set_bytes'] / 2**20:.1f} MiB, {c['build_stderr_lines']} lines on stderr")
         for w in c["build_warnings"]:
             print(f"  {w[:150]}")
