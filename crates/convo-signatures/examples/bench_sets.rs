@@ -39,6 +39,9 @@ fn main() {
         }
     }
     let dir = dir.unwrap_or_else(|| usage());
+    if only.as_deref().is_some_and(|o| !["a", "b", "c"].contains(&o)) {
+        usage();
+    }
     if let Err(e) = std::fs::create_dir_all(&dir) {
         eprintln!("{}: {e}", dir.display());
         std::process::exit(1);
