@@ -1,6 +1,6 @@
 //! A set with a modal tail (format version 2) through the binary, as a user
 //! types the commands (issue 11): inspect shows the tail, batch simulate is
-//! the closed-form step response, `--engine` refuses the set, `shape edit
+//! the closed-form step response (by block FFT and through the engine), `shape edit
 //! --scale` and `convert` keep the tail exact.
 
 use convo_signatures::tail::{ModalTail, TailRow};
@@ -71,8 +71,12 @@ fn a_tailed_set_through_the_commands() {
     }
     let (ok, text) =
         convo(d, &["simulate", "--set", "t.set", "--input", "in.csv", "--output", "eng.csv", "--engine"]);
-    assert!(!ok && text.contains("modal tail") && text.contains("without --engine"), "{text}");
-    assert!(!d.join("eng.csv").exists());
+    assert!(ok, "{text}");
+    let eng = std::fs::read_to_string(d.join("eng.csv")).unwrap();
+    for (k, line) in eng.lines().skip(1).enumerate() {
+        let y: f64 = line.split(',').nth(1).unwrap().parse().unwrap();
+        assert!((y - step(k)).abs() < 1e-12, "engine, row {k}: {y} vs {}", step(k));
+    }
 
     let (ok, text) = convo(d, &["shape", "edit", "t.set", "--pair", "u->y", "--scale", "2", "-o", "s.set"]);
     assert!(ok, "{text}");

@@ -24,16 +24,11 @@
 //! engine, bit for bit what `convo fly` computes. [`simulate_with`] is the
 //! same on a record in memory.
 //!
-//! **Modal tails.** A set with a modal tail ([`crate::tail`]) is simulated
-//! exactly by the block-FFT method: the FFT convolves the FIR heads and the
-//! tail's recursion runs beside it over the record, row by row, with the
-//! state it carries from block to block (memory `n·m` numbers whatever the
-//! record's length): per input `j`, `x_j[0] = 0`, `x_j[N+1] = a·x_j[N] +
-//! b_j·F_j[N]`, and the stored-form output gains `Σ_j c_ij·x_j[N]` at cycle
-//! `N` — the convolution of `F_j` with `c_ij·a^(k−1)·b_j`, `k ≥ 1` — summed
-//! `r` times with the FIR part. The engine of this convo flies FIR kernels
-//! only, so `--engine` (and [`Method::Engine`]) refuses a set with a tail
-//! rather than drop its slow modes.
+//! **Modal tails.** A set with a modal tail (`convo_engine::tail`) is
+//! simulated exactly by both methods: the engine and the block convolver
+//! run the tail's recursion beside the FIR heads (`convo_engine::bank`), its
+//! state carried from block to block (memory `n·m` numbers whatever the
+//! record's length).
 //!
 //! [`simulate_totals`] is the same run on totals: the inputs as read by
 //! [`series::read_input_totals`](crate::series::read_input_totals) (trims
@@ -62,8 +57,6 @@ pub enum SimulateError {
     Write(#[source] std::io::Error),
     #[error("the outputs cannot be written")]
     Budget(#[source] convo_budget::BudgetError),
-    #[error("set {set} holds a modal tail (its slow modes as a recursion), which the real-time engine of this convo does not fly yet; simulate it by block FFT (without --engine), which runs the tail exactly")]
-    TailNotFlown { set: String },
     #[error("set {set} cannot make an engine: {source}")]
     Spec {
         set: String,
@@ -81,73 +74,9 @@ pub enum Method {
     BlockFft,
 }
 
-/// The real-time engine of `set`, refused for a set with a modal tail (module doc).
+/// The real-time engine of `set`.
 fn engine(set: &SignatureSet) -> Result<Engine, SimulateError> {
-    if set.tail.as_ref().is_some_and(|t| !t.rows.is_empty()) {
-        return Err(SimulateError::TailNotFlown { set: set.name.clone() });
-    }
     Engine::new(&set.engine_spec()).map_err(|source| SimulateError::Spec { set: set.name.clone(), source })
-}
-
-/// The modal tail's contribution to the outputs, by its recursion (module doc).
-struct TailRecursion {
-    tail: convo_engine::ModalTail,
-    m: usize,
-    /// `x_j`, input after input, `n` each.
-    x: Vec<f64>,
-    next: Vec<f64>,
-    /// Stored-form tail output of the cycle, per output.
-    z: Vec<f64>,
-    /// The output integrators' sums, `order[i]` per output.
-    acc: Vec<Vec<f64>>,
-}
-
-impl TailRecursion {
-    fn new(set: &SignatureSet) -> Option<TailRecursion> {
-        let tail = set.tail.clone().filter(|t| !t.rows.is_empty() && t.n_states > 0)?;
-        let (n, m) = (tail.n_states, set.inputs.len());
-        Some(TailRecursion {
-            tail,
-            m,
-            x: vec![0.0; n * m],
-            next: vec![0.0; n],
-            z: vec![0.0; set.outputs.len()],
-            acc: set.output_order.iter().map(|&r| vec![0.0; r as usize]).collect(),
-        })
-    }
-
-    /// Adds the tail's part of cycle `N` (inputs `f`) into `out`, then moves the state on.
-    fn row(&mut self, f: &[f64], out: &mut [f64]) {
-        let n = self.tail.n_states;
-        self.z.iter_mut().for_each(|z| *z = 0.0);
-        for r in &self.tail.rows {
-            let x = &self.x[r.input * n..(r.input + 1) * n];
-            self.z[r.output] += r.c.iter().zip(x).map(|(c, x)| c * x).sum::<f64>();
-        }
-        for ((o, z), acc) in out.iter_mut().zip(&self.z).zip(&mut self.acc) {
-            let mut v = *z;
-            for a in acc.iter_mut() {
-                *a += v;
-                v = *a;
-            }
-            *o += v;
-        }
-        for (j, (x, fj)) in self.x.chunks_exact_mut(n).zip(f).enumerate() {
-            for (q, next) in self.next.iter_mut().enumerate() {
-                let a = &self.tail.a[q * n..(q + 1) * n];
-                *next = a.iter().zip(x.iter()).map(|(a, x)| a * x).sum::<f64>()
-                    + self.tail.b[q * self.m + j] * fj;
-            }
-            x.copy_from_slice(&self.next);
-        }
-    }
-
-    /// [`row`](Self::row) for each of the rows of `f` (`m` each) and `out` (`p` each).
-    fn rows(&mut self, f: &[f64], out: &mut [f64], p: usize) {
-        for (f, out) in f.chunks_exact(self.m).zip(out.chunks_exact_mut(p)) {
-            self.row(f, out);
-        }
-    }
 }
 
 /// Runs `inputs` through the set's engine from trim; one output row per input row.
@@ -187,11 +116,7 @@ pub fn simulate_with(
         Method::BlockFft => {
             let kernels = convo_engine::Kernels::new(&set.engine_spec()).map_err(spec_error)?;
             let rows = inputs.len() * inputs.n_inputs;
-            let mut values = convo_engine::batch::convolve(&kernels, &inputs.values[..rows]);
-            if let Some(mut tail) = TailRecursion::new(set) {
-                tail.rows(&inputs.values[..rows], &mut values, p);
-            }
-            values
+            convo_engine::batch::convolve(&kernels, &inputs.values[..rows])
         }
     };
     if let Some(k) = values.iter().position(|v| !v.is_finite()) {
@@ -244,17 +169,14 @@ pub fn simulate_stream<R: std::io::Read>(
     /// What runs the blocks: the real-time engine row by row, or block FFT.
     enum Runner {
         Engine(Engine),
-        Fft(Box<convo_engine::batch::BlockConvolver>, Option<TailRecursion>),
+        Fft(Box<convo_engine::batch::BlockConvolver>),
     }
     let spec_error = |source| SimulateError::Spec { set: set.name.clone(), source };
     let (m, p) = (set.inputs.len(), set.outputs.len());
     let mut runner = match method {
         Method::BlockFft if m > 0 => {
             let kernels = convo_engine::Kernels::new(&set.engine_spec()).map_err(spec_error)?;
-            Runner::Fft(
-                Box::new(convo_engine::batch::BlockConvolver::new(&kernels, None)),
-                TailRecursion::new(set),
-            )
+            Runner::Fft(Box::new(convo_engine::batch::BlockConvolver::new(&kernels, None)))
         }
         _ => Runner::Engine(engine(set)?),
     };
@@ -266,7 +188,7 @@ pub fn simulate_stream<R: std::io::Read>(
     let mut written = header.len() as u64;
     let mut line = String::with_capacity(25 * (p + 1));
     let block = match &runner {
-        Runner::Fft(c, _) => c.block_len(),
+        Runner::Fft(c) => c.block_len(),
         Runner::Engine(_) => 1,
     };
     let (mut input, mut output) = (vec![0.0; m], vec![0.0; p]);
@@ -287,12 +209,7 @@ pub fn simulate_stream<R: std::io::Read>(
             count += 1;
         }
         match &mut runner {
-            Runner::Fft(c, tail) => {
-                c.push(&block_in, &mut block_out);
-                if let Some(tail) = tail {
-                    tail.rows(&block_in, &mut block_out, p);
-                }
-            }
+            Runner::Fft(c) => c.push(&block_in, &mut block_out),
             Runner::Engine(e) => {
                 for k in 0..count {
                     e.respond(&block_in[k * m..(k + 1) * m], &mut output);

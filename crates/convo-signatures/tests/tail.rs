@@ -424,10 +424,13 @@ fn batch_simulation_of_a_tailed_set_is_the_convolution_of_its_whole_kernel() {
         assert!((v[0] - want[n][0]).abs() < 1e-12 * scale, "row {n}: {line}");
         assert!((v[1] - (want[n][1] + 0.5)).abs() < 1e-12 * scale, "row {n}: {line}");
     }
-    // The engine of this convo does not fly tails: refused, never run without them.
-    let e = simulate_with(&set, &inputs, Method::Engine).unwrap_err();
-    assert!(matches!(e, SimulateError::TailNotFlown { .. }), "{e}");
-    assert!(e.to_string().contains("without --engine"), "{e}");
+    // The real-time engine flies the tail too: the same outputs cycle by cycle.
+    let got = simulate_with(&set, &inputs, Method::Engine).unwrap();
+    for (n, (g, w)) in got.values.chunks_exact(2).zip(&want).enumerate() {
+        for i in 0..2 {
+            assert!((g[i] - w[i]).abs() < 1e-12 * scale, "engine, row {n}, output {i}: {} vs {}", g[i], w[i]);
+        }
+    }
 }
 
 #[test]
