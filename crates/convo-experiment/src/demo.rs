@@ -57,7 +57,7 @@ use crate::ExperimentError;
 use convo_environment::turbulence::rules::{low_altitude, mean_wind, ROUGHNESS_CATEGORY_C_FT};
 use convo_environment::{trial_start, DrydenForm, DrydenParams, DrydenTurbulence, PadMotion};
 use convo_models::vehicles::hover_vtol::{self, HoverVtolParams};
-use convo_models::{build_set, BuildOptions};
+use convo_models::{build_set, BuildOptions, TailChoice};
 use convo_signatures::library::{self, Pick, BASELINE_NAME};
 use convo_signatures::SignatureSet;
 use std::fmt;
@@ -298,8 +298,16 @@ pub fn vehicle_set(key: &str, params: &HoverVtolParams, dt: f64) -> Result<Signa
     let m = hover_vtol::state_space(params).map_err(|e| model_err(e.into()))?;
     let mut ss = m.to_state_space(&format!("example vehicle hover-vtol, configuration {key}"));
     ss.name = format!("{}-{key}", m.name);
-    let opts =
-        BuildOptions { dt: Some(dt), tol: DEMO_TOL, source: ss.origin.clone(), ..BuildOptions::default() };
+    // FIR-only (`--tail none`): the paper's application flies 18 short FIR pairs at 25 Hz and the
+    // heading integrator is one tap at order 1, cheaper than a tail (m·n² + rows·n per cycle);
+    // the demo flies what it flew before, and its library stays editable by hand.
+    let opts = BuildOptions {
+        dt: Some(dt),
+        tol: DEMO_TOL,
+        source: ss.origin.clone(),
+        tail: TailChoice::None,
+        ..BuildOptions::default()
+    };
     Ok(build_set(&ss, &opts).map_err(|e| model_err(e.into()))?.set)
 }
 

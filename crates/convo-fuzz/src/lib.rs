@@ -217,7 +217,13 @@ pub fn targets(scratch: &Path) -> Vec<Target> {
     .expect("the pitch model");
     let built = convo_models::build_model(
         &pitch,
-        &convo_models::BuildOptions { dt: Some(0.05), max_length_s: 4.0, ..Default::default() },
+        // FIR-only: the corpus is the set's format-1 files, which hold FIR kernels alone.
+        &convo_models::BuildOptions {
+            dt: Some(0.05),
+            max_length_s: 4.0,
+            tail: convo_models::TailChoice::None,
+            ..Default::default()
+        },
     )
     .expect("the pitch set");
     let set = built.set;

@@ -62,6 +62,7 @@ pub(crate) fn build_tailed(
     let mut shares = Vec::new();
     let mut sampled = 0u64;
     for part in parts {
+        check_scale(part, part.a, part.b, dt)?;
         let eigenvalues = judge_for_tail(part.a, horizon_s, &part.label)?;
         if !eigenvalues.is_empty() {
             let list: Vec<String> = eigenvalues.iter().map(|&l| format_eigenvalue(l)).collect();
@@ -72,7 +73,6 @@ pub(crate) fn build_tailed(
                 list.join(", ")
             ));
         }
-        check_scale(part, part.a, part.b, dt)?;
         let present = present_pairs(part.a, part.b, part.c, part.d);
         let part_pairs = present.iter().flatten().filter(|&&p| p).count() as u64;
         // The exact kernels, the heads and the tails: three numbers per cycle per pair.

@@ -4,14 +4,20 @@
 //! and bit for bit; the pairs it does not change are the baseline's.
 
 use convo_models::vehicles::hover_vtol::{demo_configurations, state_space};
-use convo_models::{build_set, parse_state_space, BuildOptions, Format};
+use convo_models::{build_set, parse_state_space, BuildOptions, Format, TailChoice};
 use convo_signatures::library::{self, Library, Pick, SAME_WITHIN};
 use convo_signatures::SignatureSet;
 
 fn build(key: &str, params: &convo_models::vehicles::hover_vtol::HoverVtolParams) -> SignatureSet {
     let model = state_space(params).unwrap();
     let ss = parse_state_space(&model.to_json(), Format::Json, key).unwrap();
-    let opts = BuildOptions { dt: Some(0.04), tol: 1e-3, max_length_s: 30.0, ..BuildOptions::default() };
+    let opts = BuildOptions {
+        dt: Some(0.04),
+        tol: 1e-3,
+        max_length_s: 30.0,
+        tail: TailChoice::None,
+        ..BuildOptions::default()
+    };
     build_set(&ss, &opts).unwrap().set
 }
 

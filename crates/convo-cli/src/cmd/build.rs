@@ -1,6 +1,6 @@
 //! `convo build MODEL --dt DT -o SET`: motion signatures from a vehicle model.
 
-use convo_models::{build_model, read_model_file, BuildOptions};
+use convo_models::{build_model, read_model_file, BuildOptions, TailChoice};
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -14,12 +14,25 @@ pub struct Args {
     dt: Option<f64>,
     #[command(flatten)]
     conditioning: super::Conditioning,
+    /// How the slow modes are held: `auto`, FIR heads plus an exact modal tail (every output of
+    /// order 0, nothing snapped or cut); `none`, FIR kernels alone (integrated outputs, near-zero
+    /// modes snapped, slow modes cut with warnings; kernels to edit by hand).
+    /// (Default `auto`; `none` when --order or --taper is given, which apply to FIR-only builds.)
+    #[arg(long, value_enum)]
+    tail: Option<Tail>,
     /// The set folder to write.
     #[arg(short, long)]
     output: PathBuf,
     /// Print every warning (each cut pair, each snapped mode), not only the summary line.
     #[arg(short, long)]
     verbose: bool,
+}
+
+/// `--tail`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Tail {
+    Auto,
+    None,
 }
 
 pub fn run(a: Args) -> super::Result {
@@ -33,8 +46,29 @@ pub fn run(a: Args) -> super::Result {
         source: String::new(),
         order_override: a.conditioning.order_override()?,
         taper: a.conditioning.taper(),
+        tail: match a.tail {
+            Some(Tail::Auto) => TailChoice::Auto,
+            None if a.conditioning.order.is_empty() && a.conditioning.taper.is_none() => TailChoice::Auto,
+            Some(Tail::None) | None => TailChoice::None,
+        },
     };
-    let built = build_model(&model, &opts)?;
+    let mut built = build_model(&model, &opts)?;
+    // A set format that cannot hold the modal tail would drop it: never written short. Asked
+    // for by name it is an error; by default the FIR-only build is made instead, and said so.
+    if built.set.tail.is_some() && convo_signatures::FORMAT_VERSION < 2 {
+        let why = format!(
+            "this convo writes set format {}, which holds FIR kernels alone and cannot keep the model's modal tail",
+            convo_signatures::FORMAT_VERSION
+        );
+        if a.tail.is_some() {
+            return Err(format!("{}: {why}; build with --tail none", a.model.display()).into());
+        }
+        eprintln!("note: {why}: built FIR-only (--tail none)");
+        built = build_model(&model, &BuildOptions { tail: TailChoice::None, ..opts })?;
+    }
+    if let Some(summary) = &built.summary {
+        eprintln!("{summary}");
+    }
     super::print_warnings(&built.set, &built.reports, &built.warnings, a.conditioning.tol, a.verbose);
     super::save_new_set(&built.set, &a.output)
 }
