@@ -1,6 +1,10 @@
 //! From a model to a signature set: mode analysis, exact sampling,
 //! conditioning, provenance.
 //!
+//! With [`TailChoice::Auto`] (the default) the parts go to
+//! `build_tail`: FIR heads plus an exact modal tail, nothing snapped
+//! or cut. The rest of this doc is the FIR-only build, [`TailChoice::None`].
+//!
 //! A model is built as one or more *parts*, each a state-space block
 //! `(A, B, C, D)` with an optional pure delay whose inputs and outputs map onto
 //! the set's channels: a state-space model is one part; a transfer-function
@@ -71,7 +75,7 @@ pub struct BuildOptions {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum TailChoice {
     /// FIR heads plus an exact modal tail, the split chosen by cost
-    /// ([`crate::modal`], [`crate::build_tail`]); every output of order 0.
+    /// ([`crate::modal`], `build_tail`); every output of order 0.
     #[default]
     Auto,
     /// FIR kernels alone (near-zero modes snapped to integrators, integrated

@@ -11,16 +11,22 @@
 //! becomes one motion signature (step response `H`) per present
 //! (input, output) pair, sampled *exactly* on the program cycle `dt` for
 //! inputs held over each cycle (zero-order hold through the matrix
-//! exponential; not numerical integration), then conditioned into the kernels
-//! `w[0] = H(dt)`, `w[k] = H((k+1)·dt) − H(k·dt)` of the paper's Eq. (3).
+//! exponential; not numerical integration), as the kernels
+//! `w[0] = H(dt) = D + C·Γ`, `w[k] = H((k+1)·dt) − H(k·dt) = C·Φ^k·Γ` of the
+//! paper's Eq. (3). By default ([`TailChoice::Auto`]) each pair is held as a
+//! short FIR head plus the exact modal tail of the slow modes
+//! (`convo_engine::tail`); [`TailChoice::None`] conditions FIR kernels alone.
 //!
 //! Modules:
 //! * [`file`] — model files (JSON or TOML, same keys) and [`read_model_file`];
 //! * [`state_space`] — the model and its checks;
-//! * [`modes`] — each eigenvalue judged over the kernel horizon: integrators
-//!   snapped, divergent and undamped modes rejected;
+//! * [`modes`] — each eigenvalue judged over the kernel horizon: for FIR-only
+//!   builds integrators snapped; divergent and undamped modes rejected either way;
+//! * [`modal`] — the split of the kernels into FIR heads and an exact modal
+//!   tail (ordered real Schur form of `Φ`, chosen by cost), and `build_tail`,
+//!   the build that uses it;
 //! * [`sampling`] — zero-order hold and exact step-response sampling, pure delays;
-//! * [`build`] — [`build_set`]: the set with its provenance;
+//! * [`build`] — [`build_set`]: the set with its provenance (`--tail auto|none`);
 //! * [`transfer`] — transfer functions per pair with pure delays;
 //! * [`derivatives`] — dimensional stability derivatives (longitudinal and
 //!   lateral-directional small-perturbation equations, gust inputs);

@@ -29,41 +29,6 @@ fn random_plant(rng: &mut Rng, n: usize, m: usize, p: usize) -> Plant {
     Plant { a: stable_a(rng, n), b: rng.matrix(n, m), c: rng.matrix(p, n), d: rng.matrix(p, m) }
 }
 
-/// Appends `k` integrators in a chain fed by a random combination of the
-/// states and inputs (`k = 1`: a rate integrated once; `k = 2`: twice), each
-/// integrator an output, then mixes all states with a reflector so the zero
-/// eigenvalues come out of the Schur form only to rounding.
-fn with_integrators(rng: &mut Rng, plant: &Plant, k: usize) -> Plant {
-    let (n, m, p) = (plant.n(), plant.m(), plant.p());
-    let nn = n + k;
-    let mut a = zeros(nn, nn);
-    let mut b = zeros(nn, m);
-    let mut c = zeros(p + k, nn);
-    let mut d = zeros(p + k, m);
-    for i in 0..n {
-        a[i][..n].copy_from_slice(&plant.a[i]);
-        b[i].copy_from_slice(&plant.b[i]);
-    }
-    for i in 0..p {
-        c[i][..n].copy_from_slice(&plant.c[i]);
-        d[i].copy_from_slice(&plant.d[i]);
-    }
-    for j in 0..n {
-        a[n][j] = rng.uniform(-1.0, 1.0);
-    }
-    for j in 0..m {
-        b[n][j] = rng.uniform(-1.0, 1.0);
-    }
-    for l in 1..k {
-        a[n + l][n + l - 1] = 1.0;
-    }
-    for l in 0..k {
-        c[p + l][n + l] = 1.0;
-    }
-    let h = householder(rng, nn);
-    Plant { a: mul(&mul(&h, &a), &h), b: mul(&h, &b), c: mul(&c, &h), d }
-}
-
 fn names(prefix: &str, k: usize) -> Vec<String> {
     (0..k).map(|i| format!("{prefix}{i}")).collect()
 }

@@ -8,33 +8,6 @@ mod common;
 use common::*;
 use convo_models::{build_set, BuildOptions, ModelError, TailChoice};
 
-/// A plant whose extra mode `extra` (a 1×1 or 2×2 block) is decoupled from a
-/// random stable part, all seen through a reflector `h` (so the extra mode's
-/// eigenvector is orthogonal to the rest: snapping it to zero gives exactly
-/// `h · blockdiag(A_s, 0) · h`).
-fn plant_with(seed: u64, extra: &[Vec<f64>]) -> (Plant, Plant) {
-    let mut rng = Rng::new(seed);
-    let ns = 3;
-    let k = extra.len();
-    let a_s = stable_a(&mut rng, ns);
-    let n = ns + k;
-    let mut a = zeros(n, n);
-    let mut a0 = zeros(n, n);
-    for i in 0..ns {
-        a[i][..ns].copy_from_slice(&a_s[i]);
-        a0[i][..ns].copy_from_slice(&a_s[i]);
-    }
-    for i in 0..k {
-        a[ns + i][ns..].copy_from_slice(&extra[i]);
-    }
-    let h = householder(&mut rng, n);
-    let (b, c, d) = (rng.matrix(n, 2), rng.matrix(2, n), rng.matrix(2, 2));
-    let mix = |m: &Mat| mul(&mul(&h, m), &h);
-    let plant = Plant { a: mix(&a), b: mul(&h, &b), c: mul(&c, &h), d: d.clone() };
-    let snapped = Plant { a: mix(&a0), b: mul(&h, &b), c: mul(&c, &h), d };
-    (plant, snapped)
-}
-
 /// The FIR-only build (`--tail none`), whose mode analysis this file tests;
 /// a build with a modal tail snaps nothing (tests/tail.rs).
 fn opts() -> BuildOptions {

@@ -15,7 +15,8 @@
 //!
 //! Modules:
 //! * [`condition`] — from sampled step responses to kernels: settling
-//!   detection, truncation to a tolerance, integration order, taper.
+//!   detection, truncation to a tolerance on the output over the horizon,
+//!   integration order, taper; the FIR heads of a modal tail by the same rule.
 //! * [`io`] — the set on disk: `manifest.toml` beside `kernels.csv` and
 //!   `kernels.bin` in one folder.
 //! * [`series`] — input and output time series as CSV.

@@ -218,6 +218,68 @@ pub fn held_inputs(rng: &mut Rng, m: usize, cycles: usize) -> Vec<Vec<f64>> {
     out
 }
 
+/// A plant whose extra mode `extra` (a 1×1 or 2×2 block) is decoupled from a
+/// random stable part, all seen through a reflector `h` (so the extra mode's
+/// eigenvector is orthogonal to the rest: snapping it to zero gives exactly
+/// `h · blockdiag(A_s, 0) · h`).
+pub fn plant_with(seed: u64, extra: &[Vec<f64>]) -> (Plant, Plant) {
+    let mut rng = Rng::new(seed);
+    let ns = 3;
+    let k = extra.len();
+    let a_s = stable_a(&mut rng, ns);
+    let n = ns + k;
+    let mut a = zeros(n, n);
+    let mut a0 = zeros(n, n);
+    for i in 0..ns {
+        a[i][..ns].copy_from_slice(&a_s[i]);
+        a0[i][..ns].copy_from_slice(&a_s[i]);
+    }
+    for i in 0..k {
+        a[ns + i][ns..].copy_from_slice(&extra[i]);
+    }
+    let h = householder(&mut rng, n);
+    let (b, c, d) = (rng.matrix(n, 2), rng.matrix(2, n), rng.matrix(2, 2));
+    let mix = |m: &Mat| mul(&mul(&h, m), &h);
+    let plant = Plant { a: mix(&a), b: mul(&h, &b), c: mul(&c, &h), d: d.clone() };
+    let snapped = Plant { a: mix(&a0), b: mul(&h, &b), c: mul(&c, &h), d };
+    (plant, snapped)
+}
+
+/// Appends `k` integrators in a chain fed by a random combination of the
+/// states and inputs (`k = 1`: a rate integrated once; `k = 2`: twice), each
+/// integrator an output, then mixes all states with a reflector so the zero
+/// eigenvalues come out of the Schur form only to rounding.
+pub fn with_integrators(rng: &mut Rng, plant: &Plant, k: usize) -> Plant {
+    let (n, m, p) = (plant.n(), plant.m(), plant.p());
+    let nn = n + k;
+    let mut a = zeros(nn, nn);
+    let mut b = zeros(nn, m);
+    let mut c = zeros(p + k, nn);
+    let mut d = zeros(p + k, m);
+    for i in 0..n {
+        a[i][..n].copy_from_slice(&plant.a[i]);
+        b[i].copy_from_slice(&plant.b[i]);
+    }
+    for i in 0..p {
+        c[i][..n].copy_from_slice(&plant.c[i]);
+        d[i].copy_from_slice(&plant.d[i]);
+    }
+    for j in 0..n {
+        a[n][j] = rng.uniform(-1.0, 1.0);
+    }
+    for j in 0..m {
+        b[n][j] = rng.uniform(-1.0, 1.0);
+    }
+    for l in 1..k {
+        a[n + l][n + l - 1] = 1.0;
+    }
+    for l in 0..k {
+        c[p + l][n + l] = 1.0;
+    }
+    let h = householder(rng, nn);
+    Plant { a: mul(&mul(&h, &a), &h), b: mul(&h, &b), c: mul(&c, &h), d }
+}
+
 /// Runs a set through the engine (respond, then advance, every cycle); a set
 /// with a modal tail is expanded here into long order-0 kernels
 /// ([`expanded_kernels`]) and convolved here ([`convolve`]), independent of
