@@ -374,3 +374,45 @@ fn tail_values(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, pairs: &[Ex
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A slow mode coupled to thirteen fast ones by 1e8: every split that
+    /// leaves the fast modes to the heads needs a decoupling `X ~ 1e8`, so each
+    /// is refused as ill-conditioned (a provenance note) and the plan falls
+    /// back to every mode in the tail, which needs none, and is exact.
+    #[test]
+    fn an_ill_conditioned_split_falls_back_to_every_mode_in_the_tail() {
+        let n = 14;
+        let phi = DMatrix::from_fn(n, n, |r, c| match (r, c) {
+            (0, 0) => 0.9999,
+            (r, c) if r == c => 0.1 + 0.01 * r as f64,
+            (0, _) => 1e8,
+            _ => 0.0,
+        });
+        let c = DMatrix::from_element(1, n, 1.0);
+        let delta = DMatrix::from_element(n, 1, 1.0);
+        let horizon = 2000;
+        // The exact kernel w[k] = c·Φ^(k−1)·δ (k ≥ 1), written out here.
+        let mut w = vec![0.5];
+        let mut z = delta.clone();
+        for _ in 1..horizon {
+            w.push((&c * &z)[(0, 0)]);
+            z = &phi * z;
+        }
+        let peak = w.iter().scan(0.0, |h, v| {
+            *h += v;
+            Some(f64::abs(*h))
+        });
+        let peaks = [peak.fold(0.0, f64::max)];
+        let pairs = [ExactPair { input: 0, output: 0, w }];
+        let input =
+            SplitInput { label: "test", phi: &phi, c: &c, delta: &delta, k0: 1, pairs: &pairs, peaks: &peaks, tol: 1e-9 };
+        let plan = plan(&input).unwrap();
+        assert!(plan.notes.iter().any(|l| l.contains("ill-conditioned")), "{:?}", plan.notes);
+        assert_eq!(plan.a.nrows(), n, "{:?}", plan.notes);
+        assert!(plan.lengths[0] <= 2, "{:?}", plan.notes);
+    }
+}
