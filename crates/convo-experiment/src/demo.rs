@@ -5,7 +5,8 @@
 //!    configurations: the baseline and four variations each of the onset,
 //!    the magnitude and the duration of the adverse lateral velocity, each
 //!    built exactly at the paper's 40-ms cycle with the example's settling
-//!    tolerance 1e-3 ([`DEMO_TOL`]: signatures of 2.6–6.9 s, the paper's
+//!    tolerance 1e-3 ([`DEMO_TOL`]: signatures of 2.5–6.8 s, the heading's
+//!    response to lateral stick 9.5–10.5 s, the paper's
 //!    "2 to 7 s"), and kept as the paper kept them: a library
 //!    (`hover-vtol.lib` in the output folder, which `convo fly --library`
 //!    flies too) of the baseline and configurations that override only the
@@ -274,7 +275,8 @@ pub const DIVERGED_FT: f64 = 1000.0;
 
 /// Settling tolerance of the demo's sets, relative to each pair's peak: the
 /// example vehicle's documented build (`examples/hover-vtol.md`, *Signature
-/// lengths*), which gives signatures of 2.6–6.9 s over the 13 configurations,
+/// lengths*), which gives signatures of 2.5–6.8 s over the 13 configurations (the heading's
+/// response to lateral stick 9.5–10.5 s),
 /// as the paper's "2 to 7 s" (the default 1e-9 gives 10–17 s).
 pub const DEMO_TOL: f64 = 1e-3;
 

@@ -318,7 +318,14 @@ fn measure(
         let row = tail.iter().any(|&v| v != 0.0);
         let head: Vec<f64> = p.w.iter().zip(&tail).map(|(w, t)| w - t).collect();
         let floor = head_floor(&p.w, &tail);
-        let rule = convo_signatures::condition::OutputRule { factor: 1.0, floor, peak, tol };
+        let rule = convo_signatures::condition::OutputRule {
+            factor: 1.0,
+            order: 0,
+            horizon: p.w.len(),
+            floor,
+            peak,
+            tol,
+        };
         let (l, bounds) = convo_signatures::condition::output_shortest(&head, &rule);
         met &= !head.iter().any(|v| !v.is_finite()) && bounds[l] <= tol;
         heads.push(head);
@@ -408,8 +415,16 @@ mod tests {
         });
         let peaks = [peak.fold(0.0, f64::max)];
         let pairs = [ExactPair { input: 0, output: 0, w }];
-        let input =
-            SplitInput { label: "test", phi: &phi, c: &c, delta: &delta, k0: 1, pairs: &pairs, peaks: &peaks, tol: 1e-9 };
+        let input = SplitInput {
+            label: "test",
+            phi: &phi,
+            c: &c,
+            delta: &delta,
+            k0: 1,
+            pairs: &pairs,
+            peaks: &peaks,
+            tol: 1e-9,
+        };
         let plan = plan(&input).unwrap();
         assert!(plan.notes.iter().any(|l| l.contains("ill-conditioned")), "{:?}", plan.notes);
         assert_eq!(plan.a.nrows(), n, "{:?}", plan.notes);

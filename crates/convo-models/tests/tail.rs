@@ -88,7 +88,8 @@ fn random_stable_mimo_systems_with_feedthrough_are_exact_at_the_default_tol() {
         let mut rng = Rng::new(seed);
         let n = 2 + rng.below(6);
         let (m, p) = (1 + rng.below(3), 1 + rng.below(3));
-        let plant = Plant { a: stable_a(&mut rng, n), b: rng.matrix(n, m), c: rng.matrix(p, n), d: rng.matrix(p, m) };
+        let plant =
+            Plant { a: stable_a(&mut rng, n), b: rng.matrix(n, m), c: rng.matrix(p, n), d: rng.matrix(p, m) };
         let built = exact_within(&plant, &at(0.05, 60.0), 600, seed);
         let summary = built.summary.expect("the tail build's summary");
         assert!(summary.contains("measured error"), "{summary}");
@@ -101,7 +102,8 @@ fn single_and_double_integrators_are_exact_at_the_default_tol_with_order_0() {
     for (seed, k) in [(41u64, 1usize), (42, 1), (43, 2), (44, 2)] {
         let mut rng = Rng::new(seed);
         let n = 2 + rng.below(4);
-        let base = Plant { a: stable_a(&mut rng, n), b: rng.matrix(n, 2), c: rng.matrix(1, n), d: rng.matrix(1, 2) };
+        let base =
+            Plant { a: stable_a(&mut rng, n), b: rng.matrix(n, 2), c: rng.matrix(1, n), d: rng.matrix(1, 2) };
         let plant = with_integrators(&mut rng, &base, k);
         let built = exact_within(&plant, &at(0.05, 60.0), 1200, seed);
         assert!(built.set.output_order.iter().all(|&r| r == 0), "{:?}", built.set.output_order);
@@ -122,7 +124,8 @@ fn a_double_integrator_built_fir_only_at_the_default_tol_stays_within_it() {
     for seed in [43u64, 44] {
         let mut rng = Rng::new(seed);
         let n = 2 + rng.below(4);
-        let base = Plant { a: stable_a(&mut rng, n), b: rng.matrix(n, 2), c: rng.matrix(1, n), d: rng.matrix(1, 2) };
+        let base =
+            Plant { a: stable_a(&mut rng, n), b: rng.matrix(n, 2), c: rng.matrix(1, n), d: rng.matrix(1, 2) };
         let plant = with_integrators(&mut rng, &base, 2);
         let fir = BuildOptions { tail: TailChoice::None, ..at(dt, 30.0) };
         let built = build_set(&plant.to_model(&["u0", "u1"], &["y0", "y1", "y2"]), &fir).expect("build");
@@ -144,7 +147,11 @@ fn a_double_integrator_built_fir_only_at_the_default_tol_stays_within_it() {
         let (got, want) = (run_engine(&built.set, &u), plant.simulate(dt, &u));
         for i in 0..plant.p() {
             let err = got.iter().zip(&want).map(|(g, w)| (g[i] - w[i]).abs()).fold(0.0, f64::max);
-            assert!(err <= 1e-9 * peaks[i], "seed {seed}: y{i} off by {err:.3e} = {:.3e} of Σ P", err / peaks[i]);
+            assert!(
+                err <= 1e-9 * peaks[i],
+                "seed {seed}: y{i} off by {err:.3e} = {:.3e} of Σ P",
+                err / peaks[i]
+            );
         }
     }
 }

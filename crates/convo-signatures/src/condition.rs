@@ -62,7 +62,11 @@
 //! `E(L) = C_r · Σ_{L ≤ k < N} max(0, |v[k]| − f_k)` (movement of a tap
 //! below its rounding floor `f_k = 2^(r+1)·ε·max_{j ≤ k}|s[j]|`, the floor
 //! above taken tap by tap, cannot be told from rounding and is not counted), and the chosen length is the **smallest** `L` in `1 … N`
-//! with `E(L) ≤ tol·P_H`, capped at `L_cap = N_h` (at least 1). The
+//! with `E(L) ≤ tol·P_H`, capped at `L_cap = N_h` (at least 1); for an
+//! integrated output a bisection below it then takes the dropped taps'
+//! propagated sum itself, `Σ_{k<N_h} |g[k]|` (less its rounding floors), in
+//! place of `C_r·Σ|v|`, which counts every swing of a dropped oscillation
+//! that the integration averages out ([`output_shortest`]). The
 //! *deviation* `D(L) = max_{L ≤ k < N} |u_r[k] − u_r[L−1]|` (how far the
 //! dropped tail moves `u_r`) is still reported; it is what the integration
 //! order is judged by (below). [`output_shortest`] is the one rule, used also
@@ -518,8 +522,14 @@ pub fn condition(
         }
         let v = difference(&u);
         let band = band(&u, order, tol, step_peak);
-        let rule =
-            OutputRule { factor: horizon_factor(order, cap), floor, peak: horizon_peak(&u, order, cap), tol };
+        let rule = OutputRule {
+            factor: horizon_factor(order, cap),
+            order,
+            horizon: cap,
+            floor,
+            peak: horizon_peak(&u, order, cap),
+            tol,
+        };
         let (taps, mut report) = truncate(&u, &v, order, cap, band, &rule, dt, opts.taper);
         (report.input, report.output) = (p.input, p.output);
         let signal = signal_name(order);
@@ -761,6 +771,10 @@ fn running_floor(step: &[f64], order: u8) -> Vec<f64> {
 pub struct OutputRule {
     /// `C_r` ([`horizon_factor`]).
     pub factor: f64,
+    /// The integration order `r`.
+    pub order: u8,
+    /// The horizon `N_h`, cycles.
+    pub horizon: usize,
     /// Movement of tap `k` below `floor[k]` is rounding and not counted
     /// (empty: nothing is).
     pub floor: Vec<f64>,
@@ -784,12 +798,56 @@ impl OutputRule {
     }
 }
 
-/// The smallest `L` in `1 … N` whose output bound is within the tolerance
-/// (`N` when none is), with the bounds of every length ([`OutputRule::bounds`]).
+impl OutputRule {
+    /// The output bound of the length `l` itself, `Σ_{k<max(N, N_h)} |g[k]|` with `g`
+    /// the `r`-fold running sum of the dropped taps (module doc,
+    /// *Truncation*), each tap first shrunk by its rounding floor, relative to
+    /// `peak`: what `C_r·Σ|v|` bounds from above.
+    pub fn propagated(&self, v: &[f64], l: usize) -> f64 {
+        let len = v.len().max(self.horizon);
+        let mut e = vec![0.0; len];
+        // Each dropped tap shrunk toward zero by its rounding floor, as in the bound C_r·Σ.
+        for k in l..v.len() {
+            let f = self.floor.get(k).copied().unwrap_or(0.0);
+            e[k] = v[k].signum() * (v[k].abs() - f).max(0.0);
+        }
+        for _ in 0..self.order {
+            let mut acc = 0.0;
+            e.iter_mut().for_each(|x| {
+                acc += *x;
+                *x = acc;
+            });
+        }
+        // Over the samples too where they reach past the horizon (they are there to measure a cut).
+        e.iter().map(|x| x.abs()).sum::<f64>() / self.peak
+    }
+}
+
+/// The shortest length `L` in `1 … N` within the tolerance (`N` when none is),
+/// with the output bound of every length ([`OutputRule::bounds`], with the
+/// chosen length's own propagated bound, [`OutputRule::propagated`], in
+/// place): the shortest `L` by `C_r·Σ|v|` first, then, for an integrated
+/// output, a bisection below it on the propagated bound (a dropped
+/// oscillation's rate averages out; the bound `C_r·Σ|v|` counts every swing).
 pub fn output_shortest(v: &[f64], rule: &OutputRule) -> (usize, Vec<f64>) {
-    let bounds = rule.bounds(v);
-    let l = (1..=v.len()).find(|&l| bounds[l] <= rule.tol).unwrap_or(v.len());
-    (l, bounds)
+    let mut bounds = rule.bounds(v);
+    let loose = (1..=v.len()).find(|&l| bounds[l] <= rule.tol).unwrap_or(v.len());
+    if rule.order == 0 || loose <= 1 || bounds[loose] > rule.tol {
+        return (loose, bounds);
+    }
+    let (mut lo, mut hi) = (1, loose);
+    let mut at_hi = rule.propagated(v, hi);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        let b = rule.propagated(v, mid);
+        if b <= rule.tol {
+            (hi, at_hi) = (mid, b);
+        } else {
+            lo = mid + 1;
+        }
+    }
+    bounds[hi] = at_hi.min(bounds[hi]);
+    (hi, bounds)
 }
 
 /// Whether `u_r` settles within the samples (module doc, *Integration order*).
@@ -957,7 +1015,7 @@ pub fn condition_heads(
         if h.head.is_empty() {
             return Err(ConditionError::NoSamples { pair });
         }
-        let rule = OutputRule { factor: 1.0, floor: h.floor, peak: h.peak, tol };
+        let rule = OutputRule { factor: 1.0, order: 0, horizon: cap, floor: h.floor, peak: h.peak, tol };
         let (shortest, bounds) = output_shortest(&h.head, &rule);
         let met = bounds[shortest] <= tol && shortest <= cap;
         let len = shortest.min(cap);

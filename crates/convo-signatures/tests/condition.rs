@@ -373,7 +373,8 @@ mod properties {
             prop_assert_eq!(c.warnings.is_empty(), r.met_tolerance);
             prop_assert!(r.band >= 1e-9 * r.peak);
             if r.met_tolerance {
-                prop_assert!(r.deviation <= r.band * (1.0 + 1e-6) + 1e-15);
+                // The tolerance is on the output over the horizon (module doc, *Truncation*).
+                prop_assert!(r.output_error <= 1e-9 * (1.0 + 1e-6), "{r:?}");
             }
             let order = c.output_order[0] as usize;
             let set = to_set(c);
@@ -441,7 +442,7 @@ fn unit_conversion_scales_kernels_and_trim_and_is_recorded() {
 /// read as "not settled". The kernels are exact against the analytic step responses.
 #[test]
 fn rounding_of_a_double_integrator_at_one_millisecond_is_not_a_cut() {
-    use convo_models::{build_set, BuildOptions, StateSpace};
+    use convo_models::{build_set, BuildOptions, StateSpace, TailChoice};
     use nalgebra::DMatrix;
     // x1' = x2, x2' = u, x3' = −x3 + u/10;  pos = x1, mix = x1 + x3.
     #[rustfmt::skip]
@@ -455,7 +456,9 @@ fn rounding_of_a_double_integrator_at_one_millisecond_is_not_a_cut() {
     let d = DMatrix::zeros(2, 1);
     let model = StateSpace::from_matrices("dbl", &["u"], &["pos", "mix"], a, b, c, d);
     let dt = 0.001;
-    let built = build_set(&model, &BuildOptions { dt: Some(dt), ..BuildOptions::default() }).unwrap();
+    // FIR-only: the integrated form is what this tests (a modal tail holds the integrators exactly).
+    let opts = BuildOptions { dt: Some(dt), tail: TailChoice::None, ..BuildOptions::default() };
+    let built = build_set(&model, &opts).unwrap();
     assert!(built.warnings.is_empty(), "{:#?}", built.warnings);
     let set = built.set;
     assert_eq!(set.output_order, vec![2, 2]);

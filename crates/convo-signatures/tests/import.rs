@@ -2,7 +2,7 @@
 //! reproduces the exactly built 40 ms set within the reported error; the
 //! reported error bounds the resampling error; malformed files.
 
-use convo_models::{build_set, BuildOptions, StateSpace};
+use convo_models::{build_set, BuildOptions, StateSpace, TailChoice};
 use convo_signatures::import::{import, parse_channels, parse_steps, read_steps, resample, ImportOptions};
 use convo_signatures::SignatureSet;
 use nalgebra::DMatrix;
@@ -86,7 +86,9 @@ fn compare_with_exact(times: &[f64]) -> Vec<f64> {
     let dt = 0.04;
     let table = parse_steps(Path::new("STEPS.csv"), steps_csv(times).as_bytes()).unwrap();
     let imported = import(&table, None, &ImportOptions::new(dt)).unwrap();
-    let built = build_set(&model(), &BuildOptions { dt: Some(dt), ..BuildOptions::default() }).unwrap();
+    // The FIR-only build is the like-for-like reference of an import (imports have no tail).
+    let opts = BuildOptions { dt: Some(dt), tail: TailChoice::None, ..BuildOptions::default() };
+    let built = build_set(&model(), &opts).unwrap();
     assert_eq!(imported.set.output_order, built.set.output_order, "orders: v settles, psi integrates");
     assert_eq!(imported.set.output_order, vec![0, 1]);
     let deviation = |set: &SignatureSet, reports: &[convo_signatures::condition::PairReport], pair: &str| {

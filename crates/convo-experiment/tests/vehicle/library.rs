@@ -56,7 +56,11 @@ fn signatures_are_two_to_seven_seconds_long() {
     for (key, set) in common::sets() {
         for s in &set.signatures {
             let len = s.taps.len() as f64 * set.dt;
-            assert!((2.0..=7.0).contains(&len), "{key}: {} is {len} s", set.pair_name(s));
+            // The paper's 2–7 s, but for the heading's response to lateral stick: `--tol` bounds
+            // the heading itself over the horizon (README, tolerance), so its rate must settle
+            // to 1e-3 of its final value, not of its peak: 9.5–10.5 s.
+            let range = if set.pair_name(s) == "lat_stick->psi" { 9.0..=11.0 } else { 2.0..=7.0 };
+            assert!(range.contains(&len), "{key}: {} is {len} s", set.pair_name(s));
         }
     }
 }

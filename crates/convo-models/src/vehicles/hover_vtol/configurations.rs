@@ -36,7 +36,8 @@ use super::params::{AttitudeAxisParams, HoverVtolParams};
 /// `tests/hover_vtol.rs` (which checks each family monotone and the held
 /// features within 1 %); the other two columns by exact sampling at 1 ms.
 /// The magnitude family brackets the baseline (two smaller, two larger).
-/// Every configuration's signatures are 2.6–6.9 s long built at `--tol 1e-3`.
+/// Every configuration's signatures are 2.5–6.8 s long built at `--tol 1e-3` (FIR-only), the
+/// heading's response to lateral stick 9.5–10.5 s.
 pub fn demo_configurations() -> Vec<(String, HoverVtolParams)> {
     let base = HoverVtolParams::default();
     let with = |change: &dyn Fn(&mut AttitudeAxisParams)| {
