@@ -5,7 +5,8 @@
 //!    configurations: the baseline and four variations each of the onset,
 //!    the magnitude and the duration of the adverse lateral velocity, each
 //!    built exactly at the paper's 40-ms cycle with the example's settling
-//!    tolerance 1e-3 ([`DEMO_TOL`]: signatures of 2.6–6.9 s, the paper's
+//!    tolerance 1e-3 ([`DEMO_TOL`]: signatures of 2.5–6.8 s, the heading's
+//!    response to lateral stick 9.5–10.5 s, the paper's
 //!    "2 to 7 s"), and kept as the paper kept them: a library
 //!    (`hover-vtol.lib` in the output folder, which `convo fly --library`
 //!    flies too) of the baseline and configurations that override only the
@@ -57,7 +58,7 @@ use crate::ExperimentError;
 use convo_environment::turbulence::rules::{low_altitude, mean_wind, ROUGHNESS_CATEGORY_C_FT};
 use convo_environment::{trial_start, DrydenForm, DrydenParams, DrydenTurbulence, PadMotion};
 use convo_models::vehicles::hover_vtol::{self, HoverVtolParams};
-use convo_models::{build_set, BuildOptions};
+use convo_models::{build_set, BuildOptions, TailChoice};
 use convo_signatures::library::{self, Pick, BASELINE_NAME};
 use convo_signatures::SignatureSet;
 use std::fmt;
@@ -274,7 +275,8 @@ pub const DIVERGED_FT: f64 = 1000.0;
 
 /// Settling tolerance of the demo's sets, relative to each pair's peak: the
 /// example vehicle's documented build (`examples/hover-vtol.md`, *Signature
-/// lengths*), which gives signatures of 2.6–6.9 s over the 13 configurations,
+/// lengths*), which gives signatures of 2.5–6.8 s over the 13 configurations (the heading's
+/// response to lateral stick 9.5–10.5 s),
 /// as the paper's "2 to 7 s" (the default 1e-9 gives 10–17 s).
 pub const DEMO_TOL: f64 = 1e-3;
 
@@ -298,8 +300,16 @@ pub fn vehicle_set(key: &str, params: &HoverVtolParams, dt: f64) -> Result<Signa
     let m = hover_vtol::state_space(params).map_err(|e| model_err(e.into()))?;
     let mut ss = m.to_state_space(&format!("example vehicle hover-vtol, configuration {key}"));
     ss.name = format!("{}-{key}", m.name);
-    let opts =
-        BuildOptions { dt: Some(dt), tol: DEMO_TOL, source: ss.origin.clone(), ..BuildOptions::default() };
+    // FIR-only (`--tail none`): the paper's application flies 18 short FIR pairs at 25 Hz and the
+    // heading integrator is one tap at order 1, cheaper than a tail (m·n² + rows·n per cycle);
+    // the demo flies what it flew before, and its library stays editable by hand.
+    let opts = BuildOptions {
+        dt: Some(dt),
+        tol: DEMO_TOL,
+        source: ss.origin.clone(),
+        tail: TailChoice::None,
+        ..BuildOptions::default()
+    };
     Ok(build_set(&ss, &opts).map_err(|e| model_err(e.into()))?.set)
 }
 
