@@ -12,7 +12,7 @@ use convo_signatures::condition::{convert_unit, Side};
 use convo_signatures::io::{load, save};
 use convo_signatures::library::{Library, Pick};
 use convo_signatures::series::{InputRows, InputSeries};
-use convo_signatures::simulate::{simulate_stream, simulate_with, Method, SimulateError};
+use convo_signatures::simulate::{simulate_stream, simulate_with, Method};
 use convo_signatures::{Channel, Provenance, Signature, SignatureSet};
 use std::fs;
 use std::path::Path;

@@ -52,20 +52,7 @@ pub fn run(a: Args) -> super::Result {
             Some(Tail::None) | None => TailChoice::None,
         },
     };
-    let mut built = build_model(&model, &opts)?;
-    // A set format that cannot hold the modal tail would drop it: never written short. Asked
-    // for by name it is an error; by default the FIR-only build is made instead, and said so.
-    if built.set.tail.is_some() && convo_signatures::FORMAT_VERSION < 2 {
-        let why = format!(
-            "this convo writes set format {}, which holds FIR kernels alone and cannot keep the model's modal tail",
-            convo_signatures::FORMAT_VERSION
-        );
-        if a.tail.is_some() {
-            return Err(format!("{}: {why}; build with --tail none", a.model.display()).into());
-        }
-        eprintln!("note: {why}: built FIR-only (--tail none)");
-        built = build_model(&model, &BuildOptions { tail: TailChoice::None, ..opts })?;
-    }
+    let built = build_model(&model, &opts)?;
     if let Some(summary) = &built.summary {
         eprintln!("{summary}");
     }
