@@ -37,30 +37,52 @@
 //!
 //! ## Spreading the work (no spikes)
 //!
-//! Block `b` is complete at the `advance` of cycle `(b+1)B − 1`. Its work —
-//! `m` forward transforms, then per (output, segment) present the products
-//! summed over the inputs, in chunks of 64 bins, and one inverse transform —
-//! is a list of items with estimated costs (a transform `n·log₂n`, a complex
-//! multiply-add 4), spread over the `B` advances from that one on: after the
-//! `t`-th of them, the items within `t/B` of the block's total cost are done
-//! (all of them after the `B`-th). The earliest partial answer it makes is
-//! for cycle `bB + o ≥ (b+2)B`, after the last of those advances, so it is
-//! always in time; and no cycle does more than its share plus one item. The
-//! largest item is one transform of `2·B_max` points, which bounds the worst
-//! cycle.
+//! A block's work is a *job*: `m` forward transforms, then per (output,
+//! segment) present the products summed over the inputs, in chunks of 64
+//! bins, and one inverse transform — a list of items with estimated costs (a
+//! transform `n·log₂n` plus its `2n` copies, a complex multiply-add 4). The
+//! block starting at cycle `S` is complete at the `advance` into cycle
+//! `S + B`; the earliest partial answer it makes is for cycle `S + o = S + 2B`,
+//! so its job has the `B` advances up to the one into `S + 2B − 1` (its
+//! *deadline*). Every job reserves the rate `(its total cost)/(its advances)`
+//! for its whole window, and each `advance` spends the sum of the reserved
+//! rates (plus 5 %) on the items of all levels together, earliest deadline
+//! first, one item at a time, starting an item while the credit left is at
+//! least half its cost (the balance carries to the next cycle). Earliest
+//! deadline first with a supply equal to the reserved rates meets every
+//! deadline (the work of the jobs inside any window is at most what they
+//! reserved in it); an item still left at its job's deadline, by the
+//! rounding to whole items, is done then. In steady state every level has
+//! one job in its window, so every cycle gets the same budget: the cycle
+//! costs the head, the mean rate, and at most about half the largest item
+//! (one transform of `2·B_max` points) above it. Spreading each level on
+//! its own instead (the first version) let the levels' largest items fall
+//! into one cycle at their common block boundaries.
 //!
-//! ## Switching
+//! ## Switching without a spike
 //!
-//! The work still pending at a boundary (blocks complete or begun whose
-//! transforms are not all done) is the engine's memory of recent inputs not
-//! yet in the rings. Before a `continue` swap or an export it is completed
-//! at once with the kernels it belongs to ([`Partitioned::flush`]: a one-off
-//! cost on the cycle of the switch, up to one block's work of every level),
-//! so the rings then hold the whole memory and everything else is the
-//! direct form's. Importing a state (`Replace`) drops the pending work.
-//! Measured on set (b) (BENCHMARKS.md) that completion costs milliseconds on
-//! the switch's cycle: a known spike of this strategy's switches, which
-//! keeping the old form for its pending blocks would remove (not done).
+//! At a `continue` swap the work still pending — the jobs in progress and, in
+//! every level, the inputs collected since the block began — belongs to the
+//! old kernels. The jobs keep the spectra they were begun with (shared with
+//! the form, [`std::sync::Arc`], so the old form comes back to the caller at
+//! once); the inputs collected so far are sealed at the swap as a job of
+//! their own with the old spectra, positions `[since, filled)` of the block,
+//! whose deadline is the block's (`S + 2B − 1`, at least `B` advances away);
+//! the inputs after the swap fill the rest of the block and go through the
+//! new spectra. The swap thus moves pointers, and its pending work is spread
+//! like any block's: for up to `2·B_max` cycles after it a level may carry
+//! two or three jobs at once. Each level has [`JOB_SLOTS`] job buffers; only
+//! a swap that finds them all taken (three `continue` swaps within about
+//! `2·B` cycles) completes the oldest job at once.
+//!
+//! The work pending at an export is the engine's memory of recent inputs not
+//! yet in the rings: `export_state` completes it at once with the kernels it
+//! belongs to ([`Partitioned::flush`]: up to one block's work of every level,
+//! milliseconds on set (b): the `replay` switch's first step keeps that
+//! spike). Importing a state (`Replace`) drops the pending work; adding one
+//! (`Add`) keeps it.
+
+use std::sync::Arc;
 
 use crate::direct::DirectForm;
 use crate::fft::{multiply_add, Complex64, RealFft};
@@ -164,19 +186,23 @@ const BINS_PER_ITEM: usize = 64;
 
 impl LevelKernels {
     /// Orders the work: every forward transform, then unit by unit its
-    /// products in chunks of bins and its inverse transform. Costs: a
-    /// transform `n·log₂n`, a complex multiply-add 4 (flops, roughly).
+    /// products in chunks of bins and its inverse transform (nothing at all
+    /// for a level without units). Costs: a transform `n·log₂n` plus the `2n`
+    /// values it copies in or adds out, a complex multiply-add 4 (flops,
+    /// roughly; the ratio matches the planner's calibration on this machine).
     fn schedule(&mut self, m: usize, block: usize) {
         let n = (2 * block) as f64;
-        let fft = n * n.log2();
+        let fft = n * n.log2() + 2.0 * n;
         let mut total = 0.0;
         let mut push = |items: &mut Vec<(Item, f64)>, item, cost: f64| {
             total += cost;
             items.push((item, total));
         };
         let mut items = Vec::new();
-        for j in 0..m {
-            push(&mut items, Item::Forward(j), fft);
+        if !self.units.is_empty() {
+            for j in 0..m {
+                push(&mut items, Item::Forward(j), fft);
+            }
         }
         for (u, unit) in self.units.iter().enumerate() {
             let terms = unit.terms.len() as f64;
@@ -194,6 +220,16 @@ impl LevelKernels {
         }
         self.items = items;
     }
+
+    /// The estimated cost of all the work.
+    fn total(&self) -> f64 {
+        self.items.last().map_or(0.0, |i| i.1)
+    }
+
+    /// The estimated cost of item `i`.
+    fn cost(&self, i: usize) -> f64 {
+        self.items[i].1 - if i == 0 { 0.0 } else { self.items[i - 1].1 }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -204,13 +240,14 @@ struct Unit {
 }
 
 /// A configuration prepared for the partitioned strategy (made off the cycle
-/// thread: it transforms every segment).
+/// thread: it transforms every segment). Clones share the spectra.
 #[derive(Clone, Debug)]
 pub struct PartitionedForm {
     kernels: Kernels,
     head: Kernels,
     layout: Layout,
-    levels: Vec<LevelKernels>,
+    /// Per level; shared with the jobs still computing with them after a swap.
+    levels: Vec<Arc<LevelKernels>>,
     direct_below: usize,
 }
 
@@ -270,7 +307,7 @@ impl PartitionedForm {
                     }
                 }
                 lk.schedule(kernels.n_inputs, b);
-                lk
+                Arc::new(lk)
             })
             .collect();
         PartitionedForm { kernels, head, layout, levels, direct_below }
@@ -292,32 +329,76 @@ impl PartitionedForm {
     }
 }
 
+/// Job buffers per level (module doc): the block in progress, and blocks cut
+/// short by `continue` swaps whose work is still pending.
+pub const JOB_SLOTS: usize = 3;
+
+/// Supply per cycle over the rates the jobs reserve: the margin that lets
+/// earliest-deadline-first finish before the deadlines despite whole items.
+const SUPPLY_MARGIN: f64 = 1.05;
+
+/// One block's work (module doc), in a buffer of its level.
+struct Job {
+    /// The spectra it computes with; `None`: the slot is free. Kept until
+    /// the deadline even when every item is done (the job's reserved rate
+    /// counts in the supply for its whole window).
+    kernels: Option<Arc<LevelKernels>>,
+    /// The block's inputs, `B` per input; positions `from..to` are its own.
+    work: Vec<f64>,
+    from: usize,
+    to: usize,
+    /// The inputs' spectra, `B + 1` per input.
+    x: Vec<Complex64>,
+    /// The sum of products of the unit in progress.
+    sum: Vec<Complex64>,
+    /// The cycle of position 0 of the block.
+    start: u64,
+    /// The last cycle (of the rings' heads) by which it must be done.
+    deadline: u64,
+    /// Items done.
+    done: usize,
+    /// Reserved cost per advance.
+    rate: f64,
+}
+
+impl Job {
+    fn new(m: usize, b: usize) -> Job {
+        Job {
+            kernels: None,
+            work: vec![0.0; m * b],
+            from: 0,
+            to: 0,
+            x: vec![Complex64::new(0.0, 0.0); m * (b + 1)],
+            sum: vec![Complex64::new(0.0, 0.0); b + 1],
+            start: 0,
+            deadline: 0,
+            done: 0,
+            rate: 0.0,
+        }
+    }
+
+    /// The cost of the next item, if any is left.
+    fn next_cost(&self) -> Option<f64> {
+        let k = self.kernels.as_ref()?;
+        (self.done < k.items.len()).then(|| k.cost(self.done))
+    }
+}
+
 /// The running state of one level (shaped by its [`Level`] alone).
 struct LevelState {
     level: Level,
     fft: RealFft,
-    /// The block being collected, `B` per input.
+    /// The block being collected, `B` per input: positions `since..filled`
+    /// hold inputs still to go through the flown form's spectra.
     collect: Vec<f64>,
-    /// The block being transformed.
-    work: Vec<f64>,
-    /// Its spectra, `B + 1` per input.
-    x: Vec<Complex64>,
-    real: Vec<f64>,
-    sum: Vec<Complex64>,
     /// Inputs in `collect` (its position in the block).
     filled: usize,
-    /// Inputs put in `collect` since it was last sealed or flushed (a flush
-    /// with none has nothing to do).
-    unflushed: usize,
-    job: Option<Job>,
-}
-
-/// A block being transformed: the cycle of its first input, units done, advances had.
-#[derive(Clone, Copy)]
-struct Job {
-    start: u64,
-    done: usize,
-    steps: usize,
+    /// The first position of the flown form's inputs (after a swap or an
+    /// export within the block, the earlier ones are sealed already).
+    since: usize,
+    /// Transform scratch, `2B`.
+    real: Vec<f64>,
+    jobs: Vec<Job>,
 }
 
 impl LevelState {
@@ -327,77 +408,95 @@ impl LevelState {
             level,
             fft: RealFft::new(2 * b),
             collect: vec![0.0; m * b],
-            work: vec![0.0; m * b],
-            x: vec![Complex64::new(0.0, 0.0); m * (b + 1)],
-            real: vec![0.0; 2 * b],
-            sum: vec![Complex64::new(0.0, 0.0); b + 1],
             filled: 0,
-            unflushed: 0,
-            job: None,
+            since: 0,
+            real: vec![0.0; 2 * b],
+            jobs: (0..JOB_SLOTS).map(|_| Job::new(m, b)).collect(),
         }
     }
 
-    /// Runs items `job.done .. until` of the job; `now` is the cycle of the rings' heads.
-    fn run(&mut self, k: &LevelKernels, until: usize, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
-        let Some(mut job) = self.job else { return };
+    /// Runs the next item of job `j` (which has one); `now` is the cycle of the rings' heads.
+    fn step(&mut self, j: usize, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
         let b = self.level.block;
-        let until = until.min(k.items.len());
-        while job.done < until {
-            match &k.items[job.done].0 {
-                &Item::Forward(j) => {
-                    self.real[..b].copy_from_slice(&self.work[j * b..(j + 1) * b]);
-                    self.real[b..].iter_mut().for_each(|v| *v = 0.0);
-                    self.fft.forward(&mut self.real, &mut self.x[j * (b + 1)..(j + 1) * (b + 1)]);
-                }
-                Item::Products { unit, bins } => {
-                    let sum = &mut self.sum[bins.clone()];
-                    sum.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
-                    for &(input, at) in &k.terms[k.units[*unit].terms.clone()] {
-                        let x = &self.x[input * (b + 1) + bins.start..input * (b + 1) + bins.end];
-                        multiply_add(sum, x, &k.spectra[at + bins.start..at + bins.end]);
-                    }
-                }
-                &Item::Inverse(u) => {
-                    let unit = &k.units[u];
-                    self.fft.inverse(&mut self.sum, &mut self.real);
-                    // The product's first value is for cycle start + o + sB.
-                    let first = job.start + (self.level.offset + unit.segment * b) as u64;
-                    debug_assert!(first >= now, "a partitioned block finished late");
-                    let ahead = (first - now) as usize;
-                    add_ahead(
-                        rings.output_mut(unit.output),
-                        heads[unit.output],
-                        ahead,
-                        &self.real[..2 * b - 1],
-                    );
+        let Job { kernels, work, from, to, x, sum, start, done, .. } = &mut self.jobs[j];
+        let Some(k) = kernels.as_deref() else { return };
+        match &k.items[*done].0 {
+            &Item::Forward(j) => {
+                let real = &mut self.real;
+                real[..*from].iter_mut().for_each(|v| *v = 0.0);
+                real[*from..*to].copy_from_slice(&work[j * b + *from..j * b + *to]);
+                real[*to..].iter_mut().for_each(|v| *v = 0.0);
+                self.fft.forward(real, &mut x[j * (b + 1)..(j + 1) * (b + 1)]);
+            }
+            Item::Products { unit, bins } => {
+                let sum = &mut sum[bins.clone()];
+                sum.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
+                for &(input, at) in &k.terms[k.units[*unit].terms.clone()] {
+                    let x = &x[input * (b + 1) + bins.start..input * (b + 1) + bins.end];
+                    multiply_add(sum, x, &k.spectra[at + bins.start..at + bins.end]);
                 }
             }
-            job.done += 1;
+            &Item::Inverse(u) => {
+                let unit = &k.units[u];
+                self.fft.inverse(sum, &mut self.real);
+                // The product's first value is for cycle start + o + sB.
+                let first = *start + (self.level.offset + unit.segment * b) as u64;
+                debug_assert!(first >= now, "a partitioned block finished late");
+                let ahead = first.saturating_sub(now) as usize;
+                add_ahead(rings.output_mut(unit.output), heads[unit.output], ahead, &self.real[..2 * b - 1]);
+            }
         }
-        self.job = (job.done < k.items.len()).then_some(job);
+        *done += 1;
     }
 
-    /// Items due after `steps` of the `B` advances a job has: those whose
-    /// cumulative cost is within `steps/B` of the total (all at `steps = B`).
-    fn due(&self, k: &LevelKernels, steps: usize) -> usize {
-        let total = k.items.last().map_or(0.0, |i| i.1);
-        let budget = total * steps as f64 / self.level.block as f64;
-        if steps >= self.level.block {
-            return k.items.len();
+    /// Runs every item left of job `j`.
+    fn complete(&mut self, j: usize, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
+        while self.jobs[j].next_cost().is_some() {
+            self.step(j, rings, heads, now);
         }
-        // Items starting within the budget (an item is begun if its predecessors fit).
-        k.items.partition_point(|&(_, upto)| upto <= budget) + 1
     }
 
-    fn units(&self, k: &LevelKernels) -> usize {
-        k.items.len()
+    /// Seals positions `since..filled` of the collected block (whose first
+    /// cycle is `now − filled`) as a job with `kernels`, its first advance
+    /// being into cycle `first_step`. Takes a free slot; with none, completes
+    /// the job of the earliest deadline at once and takes its slot.
+    fn seal(
+        &mut self,
+        kernels: &Arc<LevelKernels>,
+        now: u64,
+        first_step: u64,
+        rings: &mut PartialAnswers,
+        heads: &[usize],
+    ) {
+        let (from, to) = (self.since, self.filled);
+        self.since = self.filled;
+        if from == to || kernels.items.is_empty() {
+            return;
+        }
+        // A free slot, else one whose work is done (it gives up the rest of
+        // its window), else the earliest deadline's, completed now.
+        let free = self.jobs.iter().position(|job| job.kernels.is_none());
+        let j = match free.or_else(|| self.jobs.iter().position(|job| job.next_cost().is_none())) {
+            Some(j) => j,
+            None => {
+                let j = (0..self.jobs.len()).min_by_key(|&j| self.jobs[j].deadline).unwrap_or(0);
+                self.complete(j, rings, heads, now);
+                j
+            }
+        };
+        let start = now - to as u64;
+        let deadline = start + self.level.offset as u64 - 1;
+        let job = &mut self.jobs[j];
+        std::mem::swap(&mut self.collect, &mut job.work);
+        job.kernels = Some(kernels.clone());
+        (job.from, job.to, job.start, job.deadline, job.done) = (from, to, start, deadline, 0);
+        job.rate = kernels.total() / (deadline + 1 - first_step) as f64;
     }
 
-    /// Seals the collected block as the job starting at cycle `start`.
-    fn seal(&mut self, start: u64) {
-        std::mem::swap(&mut self.collect, &mut self.work);
-        self.collect.iter_mut().for_each(|v| *v = 0.0);
-        self.job = Some(Job { start, done: 0, steps: 0 });
+    /// Forgets the pending work and the collected inputs.
+    fn drop_pending(&mut self) {
+        self.since = self.filled;
+        self.jobs.iter_mut().for_each(|j| j.kernels = None);
     }
 }
 
@@ -428,6 +527,8 @@ pub struct Partitioned {
     levels: Vec<LevelState>,
     /// Cycles advanced since reset: the cycle of the rings' heads.
     cycle: u64,
+    /// Work (estimated cost) the schedule may still spend, carried between cycles.
+    credit: f64,
 }
 
 impl Partitioned {
@@ -443,19 +544,18 @@ impl Partitioned {
         });
         let head = std::mem::replace(&mut form.head, placeholder);
         let levels = form.layout.levels.iter().map(|&l| LevelState::new(l, m)).collect();
-        Partitioned { direct: DirectForm::from_kernels(head), form, levels, cycle: 0 }
+        Partitioned { direct: DirectForm::from_kernels(head), form, levels, cycle: 0, credit: 0.0 }
     }
 
-    /// Completes all pending block work with the kernels flown now (module doc).
+    /// Completes all pending block work, each job with its own kernels, and
+    /// the inputs collected so far with the flown ones (module doc).
     pub fn flush(&mut self) {
         let now = self.cycle;
         let (rings, heads) = self.direct.rings_mut();
-        for (state, k) in self.levels.iter_mut().zip(&self.form.levels) {
-            state.run(k, state.units(k), rings, heads, now);
-            if state.unflushed > 0 {
-                state.unflushed = 0;
-                state.seal(now - state.filled as u64);
-                state.run(k, state.units(k), rings, heads, now);
+        for (s, k) in self.levels.iter_mut().zip(&self.form.levels) {
+            s.seal(k, now, now + 1, rings, heads);
+            for j in 0..s.jobs.len() {
+                s.complete(j, rings, heads, now);
             }
         }
         self.direct.gather_next();
@@ -464,6 +564,50 @@ impl Partitioned {
     /// The form flown.
     pub fn form(&self) -> &PartitionedForm {
         &self.form
+    }
+
+    /// Jobs with work left, over all levels (a switch's pending blocks among them).
+    pub fn pending_jobs(&self) -> usize {
+        self.levels.iter().flat_map(|s| &s.jobs).filter(|j| j.next_cost().is_some()).count()
+    }
+
+    /// Spends this cycle's supply on the items of all levels, earliest
+    /// deadline first, then completes what is due now (module doc).
+    fn schedule(&mut self, now: u64) {
+        let (rings, heads) = self.direct.rings_mut();
+        let supply: f64 =
+            self.levels.iter().flat_map(|s| &s.jobs).filter(|j| j.kernels.is_some()).map(|j| j.rate).sum();
+        self.credit += SUPPLY_MARGIN * supply;
+        loop {
+            let mut next: Option<(u64, usize, usize, f64)> = None;
+            for (l, s) in self.levels.iter().enumerate() {
+                for (j, job) in s.jobs.iter().enumerate() {
+                    if let Some(cost) = job.next_cost() {
+                        if next.is_none_or(|n| job.deadline < n.0) {
+                            next = Some((job.deadline, l, j, cost));
+                        }
+                    }
+                }
+            }
+            let Some((_, l, j, cost)) = next else {
+                // Nothing left: an idle supply is not banked.
+                self.credit = self.credit.min(0.0);
+                break;
+            };
+            if self.credit < 0.5 * cost {
+                break;
+            }
+            self.credit -= cost;
+            self.levels[l].step(j, rings, heads, now);
+        }
+        for s in &mut self.levels {
+            for j in 0..s.jobs.len() {
+                if s.jobs[j].kernels.is_some() && s.jobs[j].deadline <= now {
+                    s.complete(j, rings, heads, now);
+                    s.jobs[j].kernels = None;
+                }
+            }
+        }
     }
 }
 
@@ -483,25 +627,15 @@ impl Strategy for Partitioned {
                 s.collect[j * b + s.filled] = x;
             }
             s.filled += 1;
-            s.unflushed += 1;
         }
         let (rings, heads) = self.direct.rings_mut();
         for (s, k) in self.levels.iter_mut().zip(&self.form.levels) {
-            let (b, items) = (s.level.block, s.units(k));
-            if s.filled == b {
-                // A job ends within its B advances, so the last one is done by now.
-                s.run(k, items, rings, heads, now);
-                s.filled = 0;
-                s.unflushed = 0;
-                s.seal(now - b as u64);
-            }
-            if let Some(job) = s.job.as_mut() {
-                job.steps += 1;
-                let steps = job.steps;
-                let until = s.due(k, steps);
-                s.run(k, until, rings, heads, now);
+            if s.filled == s.level.block {
+                s.seal(k, now, now, rings, heads);
+                (s.filled, s.since) = (0, 0);
             }
         }
+        self.schedule(now);
         self.cycle = now;
         self.direct.gather_next();
     }
@@ -509,12 +643,11 @@ impl Strategy for Partitioned {
     fn reset(&mut self) {
         self.direct.reset();
         for s in &mut self.levels {
-            s.collect.iter_mut().for_each(|v| *v = 0.0);
-            s.filled = 0;
-            s.unflushed = 0;
-            s.job = None;
+            (s.filled, s.since) = (0, 0);
+            s.drop_pending();
         }
         self.cycle = 0;
+        self.credit = 0.0;
     }
 
     fn name(&self) -> &'static str {
@@ -530,6 +663,11 @@ impl Strategy for Partitioned {
         Err(SwitchError::NeedsForm { strategy: self.name() })
     }
 
+    /// The `continue` swap without a spike (module doc): the inputs collected
+    /// in every level are sealed as jobs with the flown spectra, which they
+    /// share with the form given back. Keep that form (a library does) until
+    /// its jobs are done, about `2·B_max` cycles: should the caller drop it
+    /// before, the last job frees it on the cycle thread.
     fn swap_form(&mut self, form: &mut crate::Form) -> Result<(), SwitchError> {
         let crate::Form::Partitioned(other) = form else {
             return Err(SwitchError::FormDiffers { engine: self.name(), other: form.strategy_name() });
@@ -538,10 +676,16 @@ impl Strategy for Partitioned {
         if other.layout != self.form.layout {
             return Err(SwitchError::LayoutDiffers);
         }
-        self.flush();
+        let now = self.cycle;
+        let (rings, heads) = self.direct.rings_mut();
+        for (s, k) in self.levels.iter_mut().zip(&self.form.levels) {
+            s.seal(k, now, now + 1, rings, heads);
+        }
         self.direct.swap_kernels(&mut other.head)?;
         std::mem::swap(&mut self.form, other);
         std::mem::swap(&mut self.form.head, &mut other.head);
+        // A completed job may have added to the next cycle's partial answer.
+        self.direct.gather_next();
         Ok(())
     }
 
@@ -554,11 +698,7 @@ impl Strategy for Partitioned {
     fn load_partial_answers(&mut self, pa: &PartialAnswers, load: Load) -> Result<(), SwitchError> {
         self.direct.rings_mut().0.check_shape(pa.capacity())?;
         if load == Load::Replace {
-            for s in &mut self.levels {
-                s.collect.iter_mut().for_each(|v| *v = 0.0);
-                s.unflushed = 0;
-                s.job = None;
-            }
+            self.levels.iter_mut().for_each(LevelState::drop_pending);
         }
         self.direct.load_partial_answers(pa, load)
     }

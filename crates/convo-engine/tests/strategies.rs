@@ -71,6 +71,38 @@ proptest! {
         }
     }
 
+    /// Many `continue` switches back and forth, some closer together than a
+    /// block (so pending blocks of two or three configurations overlap and
+    /// the job buffers run out): every input through the kernels flown at
+    /// its cycle, as the sum written out with the configuration of each input.
+    #[test]
+    fn many_continue_switches_for_every_strategy(
+        (a, b, x, _s, _n) in arb_pair((50, 70), 2, 20..140, 100),
+        gaps in proptest::collection::vec(1usize..30, 1..10),
+    ) {
+        let mut at: Vec<usize> = gaps.iter().scan(0, |t, g| { *t += g; Some(*t) }).filter(|&t| t < x.len()).collect();
+        at.dedup();
+        for kind in kinds() {
+            let mut forms = Form::for_configurations(&[a.clone(), b.clone()], kind).unwrap();
+            let mut other = forms.pop().unwrap();
+            let mut engine = Engine::from_form(forms.pop().unwrap());
+            let mut got = Vec::new();
+            let mut from = 0;
+            for &t in &at {
+                got.extend(fly(&mut engine, &x[from..t]));
+                engine.switch_form(&mut other).unwrap();
+                from = t;
+            }
+            got.extend(fly(&mut engine, &x[from..]));
+            let orders = engine.output_order().to_vec();
+            let specs = [a.raised_to(&orders).unwrap(), b.raised_to(&orders).unwrap()];
+            // Input K flies configuration (switches at or before K) mod 2.
+            let config: Vec<usize> = (0..x.len()).map(|k| at.iter().filter(|&&t| t <= k).count() % 2).collect();
+            let want = reference_per_input(&specs, &config, &x);
+            prop_assert!(rel_err(&got, &want) < TOL, "{kind:?}, switches at {at:?}: error {}", rel_err(&got, &want));
+        }
+    }
+
     #[test]
     fn replay_for_every_strategy((a, b, x, s, n) in arb_pair((50, 70), 2, 20..140, 100)) {
         for kind in kinds() {
@@ -114,6 +146,73 @@ proptest! {
             }
         }
     }
+}
+
+/// `G_N` with input `F_K` convolved with the kernels of `specs[config[K]]`
+/// (all at the same orders): the sum written out, then the running sums.
+fn reference_per_input(specs: &[EngineSpec], config: &[usize], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let p = specs[0].n_outputs;
+    let mut z = vec![vec![0.0; p]; inputs.len()];
+    for (n, zn) in z.iter_mut().enumerate() {
+        for (k, f) in inputs.iter().enumerate().take(n + 1) {
+            for pair in &specs[config[k]].pairs {
+                if let Some(w) = pair.taps.get(n - k) {
+                    zn[pair.output] += f[pair.input] * w;
+                }
+            }
+        }
+    }
+    for i in 0..p {
+        for _ in 0..specs[0].output_order[i] {
+            let mut sum = 0.0;
+            for zn in z.iter_mut() {
+                sum += zn[i];
+                zn[i] = sum;
+            }
+        }
+    }
+    z
+}
+
+/// A `continue` swap of the partitioned strategy does no block work on the
+/// cycle thread: the inputs collected and the jobs in progress are still
+/// pending after it (and are done within their blocks' deadlines).
+#[test]
+fn a_partitioned_swap_leaves_its_pending_work_for_later_cycles() {
+    use convo_engine::{Partitioned, Strategy};
+    let spec = |scale: f64| EngineSpec {
+        n_inputs: 2,
+        n_outputs: 1,
+        output_order: vec![0],
+        pairs: (0..2)
+            .map(|j| PairKernel {
+                input: j,
+                output: 0,
+                taps: (0..300).map(|k| scale / (1 + k + j) as f64).collect(),
+            })
+            .collect(),
+        tail: None,
+    };
+    let kind = StrategyKind::Partitioned { first_block: 4, max_block: 32 };
+    let mut forms = Form::for_configurations(&[spec(1.0), spec(-2.0)], kind).unwrap();
+    let mut other = forms.pop().unwrap();
+    let Form::Partitioned(form) = forms.pop().unwrap() else { panic!("a partitioned form") };
+    let mut strategy = Partitioned::new(form);
+    let mut z = [0.0];
+    for n in 0..45 {
+        strategy.respond(&[1.0, (n as f64).sin()], &mut z);
+        strategy.advance();
+    }
+    let before = strategy.pending_jobs();
+    strategy.swap_form(&mut other).unwrap();
+    // Every level had inputs collected (45 is no multiple of 4): each is now a job of its own.
+    assert!(strategy.pending_jobs() >= before + 3, "{before} → {}", strategy.pending_jobs());
+    for _ in 0..2 * 32 {
+        strategy.respond(&[0.0, 0.0], &mut z);
+        strategy.advance();
+    }
+    // Then no more than one block in progress per level (4, 8, 16, 32) is left.
+    assert!(strategy.pending_jobs() <= 4, "the old form's blocks are done within 2·B_max cycles");
 }
 
 /// The cuts cover every tap once, each level has the cycles its work needs.
