@@ -21,7 +21,9 @@
 //!   are skipped. The loops are plain slices and auto-vectorise.
 //! * `respond` reads only packed arrays: the next partial answer of every
 //!   output (gathered at the end of `advance`) and the first taps with their
-//!   channel indices, which `advance` touches last so they are in cache.
+//!   channel indices, which `advance` touches last so they are in cache;
+//!   each output's sum is kept in a register (one dependency chain per
+//!   output, not a store and reload per pair).
 
 use crate::switch::{PartialAnswers, SwitchError};
 use crate::{EngineSpec, Kernels, Strategy};
@@ -213,9 +215,16 @@ impl DirectForm {
 impl Strategy for DirectForm {
     fn respond(&mut self, f: &[f64], z: &mut [f64]) {
         self.f.copy_from_slice(f);
-        z.copy_from_slice(&self.next);
-        for t in &self.kernels.first {
-            z[t.output as usize] += t.w0 * f[t.input as usize];
+        // Output by output (the first taps are output-major), summed in a
+        // register: adding into `z[output]` tap by tap made every multiply-add
+        // wait for the store of the one before (BENCHMARKS.md, `respond`).
+        let k = &self.kernels;
+        for ((zi, &next), range) in z.iter_mut().zip(&self.next).zip(k.by_output.windows(2)) {
+            let mut sum = next;
+            for t in &k.first[range[0]..range[1]] {
+                sum += t.w0 * f[t.input as usize];
+            }
+            *zi = sum;
         }
     }
 
