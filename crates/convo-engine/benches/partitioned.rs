@@ -6,8 +6,11 @@
 //! Printed first: per-cycle times (respond, then advance, each timed alone;
 //! the convolver's one call per pair timed as a whole cycle) — mean, median,
 //! p99 and worst, and worst over mean — for the direct form and several
-//! partition layouts; then criterion's `cycle` (respond + advance) for the
-//! direct form, the default layout and the convolver.
+//! partition layouts, and for the default layout and the convolver the
+//! least time of every cycle over five passes (what the cycles cost, without
+//! the preemption of a shared machine); the cost of switches; then
+//! criterion's `cycle` (respond + advance) for the direct form, the default
+//! layout and the convolver, and `respond` alone right after an `advance`.
 //!
 //! `cargo bench -p convo-engine --bench partitioned`; see BENCHMARKS.md.
 
@@ -22,6 +25,9 @@ use fft_convolver::TwoStageFFTConvolver;
 use sets::{inputs, percentiles, scenarios, show};
 
 const CYCLES: usize = 20_000;
+
+/// Passes of the least-time profile ([`profile`]).
+const PASSES: usize = 5;
 
 /// One two-stage convolver per pair, as an audio plug-in would be used.
 struct Convolvers {
@@ -71,44 +77,81 @@ fn mean(v: &[f64]) -> f64 {
 
 fn report(what: &str, cycle: Vec<f64>) {
     let m = mean(&cycle);
+    let mut sorted = cycle.clone();
+    sorted.sort_by(f64::total_cmp);
+    let p999 = sorted[(sorted.len() - 1) * 999 / 1000];
     let p = percentiles(cycle);
-    println!("  {what:<22} mean {:>7.2} µs, worst / mean {:.2}", m / 1e3, p[3] / m);
+    println!(
+        "  {what:<22} mean {:>7.2} µs, p99.9 {:>7.2} µs, worst / mean {:.2}",
+        m / 1e3,
+        p999 / 1e3,
+        p[3] / m
+    );
     show("  cycle", p);
+}
+
+/// Flies `cycle` (`Some(n)`: one whole cycle, number `n`; `None`: back to
+/// trim, untimed) over `CYCLES` cycles `passes` times, timing every cycle:
+/// the first pass as it came, and per cycle number the least time over the
+/// passes. The work of a cycle is the same in every pass (the inputs and the
+/// schedule are deterministic), while preemption by other processes falls
+/// on random cycles, so on a shared machine the least-time profile shows
+/// what the cycles themselves cost — its mean and worst are the figures
+/// the worst-cycle target is about.
+fn profile(passes: usize, mut cycle: impl FnMut(Option<usize>)) -> (Vec<f64>, Vec<f64>) {
+    let mut least = vec![f64::INFINITY; CYCLES];
+    let mut first = Vec::new();
+    for pass in 0..passes {
+        cycle(None);
+        for (n, l) in least.iter_mut().enumerate() {
+            let t0 = Instant::now();
+            cycle(Some(n));
+            let t = t0.elapsed().as_nanos() as f64;
+            *l = l.min(t);
+            if pass == 0 {
+                first.push(t);
+            }
+        }
+    }
+    (first, least)
 }
 
 fn per_cycle_times() {
     let s = scenarios().swap_remove(1);
     let (m, p) = (s.spec.n_inputs, s.spec.n_outputs);
     let mut g = vec![0.0; p];
+    let all: Vec<Vec<f64>> = (0..CYCLES).map(|n| inputs(m, n)).collect();
     println!("{} per cycle over {CYCLES} cycles (respond, then advance):", s.name);
     for (name, kind) in kinds() {
         let mut engine = Engine::with_kind(&s.spec, kind).unwrap();
-        let (mut respond, mut cycle) = (Vec::with_capacity(CYCLES), Vec::with_capacity(CYCLES));
-        for n in 0..CYCLES {
-            let f = inputs(m, n);
+        let mut respond = Vec::with_capacity(CYCLES);
+        let passes = if kind == StrategyKind::PARTITIONED { PASSES } else { 1 };
+        let (cycle, least) = profile(passes, |n| {
+            let Some(n) = n else { return engine.reset() };
             let t0 = Instant::now();
-            engine.respond(&f, &mut g);
-            let t1 = Instant::now();
+            engine.respond(&all[n], &mut g);
+            if respond.len() < CYCLES {
+                respond.push(t0.elapsed().as_nanos() as f64);
+            }
             engine.advance();
-            let t2 = Instant::now();
             black_box(&g);
-            respond.push((t1 - t0).as_nanos() as f64);
-            cycle.push((t2 - t0).as_nanos() as f64);
-        }
+        });
         report(name, cycle);
         show("  respond", percentiles(respond));
+        if passes > 1 {
+            report(&format!("  least of {passes} passes"), least);
+        }
     }
     let mut conv = Convolvers::new(&s.spec);
-    let cycle: Vec<f64> = (0..CYCLES)
-        .map(|n| {
-            let f = inputs(m, n);
-            let t0 = Instant::now();
-            conv.cycle(&f, &mut g);
+    let (cycle, least) = profile(PASSES, |n| match n {
+        None => conv = Convolvers::new(&s.spec),
+        Some(n) => {
+            conv.cycle(&all[n], &mut g);
             black_box(&g);
-            t0.elapsed().as_nanos() as f64
-        })
-        .collect();
+        }
+    });
     report("fft-convolver 16/512", cycle);
+    report(&format!("  least of {PASSES} passes"), least);
 }
 
 /// Batch: the whole record of `CYCLES` cycles by block FFT
@@ -143,36 +186,89 @@ fn batch_times() {
     );
 }
 
-/// On the cycle thread, a switch with the partitioned strategy completes the
-/// pending block work first: `switch_form` (`continue`) and `export_state`
-/// (`replay`'s first step), each at 50 boundaries 37 cycles apart, median and worst.
+/// Cycles between the switches of [`switch_times`]: more than `2·B_max`, so
+/// each switch's pending blocks are done before the next.
+const SWITCH_EVERY: usize = 2500;
+
+/// Switches of the partitioned strategy on the cycle thread, set (b) and the
+/// same set scaled by −0.5 as the second configuration:
+///
+/// * `continue` (`switch_form`) every [`SWITCH_EVERY`] cycles over the
+///   [`CYCLES`] cycles, each cycle timed ([`profile`], least over the
+///   passes): the swap itself, and the cycles in the `2·B_max` after each
+///   swap (when the old form's pending blocks are computed beside the new
+///   ones) against all the others;
+/// * `export_state` (`replay`'s first step, which completes the pending work
+///   at once) at the same boundaries;
+/// * `continue` every 37 cycles, faster than the job buffers allow: each
+///   swap adds one block's work per level, and the oldest job is completed at once.
 fn switch_times() {
     let s = scenarios().swap_remove(1);
     let (m, p) = (s.spec.n_inputs, s.spec.n_outputs);
     let mut other = s.spec.clone();
     other.pairs.iter_mut().for_each(|q| q.taps.iter_mut().for_each(|v| *v *= -0.5));
-    let mut forms =
+    let forms =
         convo_engine::Form::for_configurations(&[s.spec.clone(), other], StrategyKind::PARTITIONED).unwrap();
-    let mut next = forms.pop().unwrap();
-    let mut engine = Engine::from_form(forms.pop().unwrap());
-    let mut state = engine.zeroed_state();
+    let window = match StrategyKind::PARTITIONED {
+        StrategyKind::Partitioned { max_block, .. } => 2 * max_block,
+        _ => unreachable!(),
+    };
+    let all: Vec<Vec<f64>> = (0..CYCLES).map(|n| inputs(m, n)).collect();
     let mut g = vec![0.0; p];
-    let (mut swap, mut export) = (Vec::new(), Vec::new());
-    for n in 0..50 * 37 {
-        engine.respond(&inputs(m, n), &mut g);
+    println!("{} partitioned switches on the cycle thread:", s.name);
+
+    let (mut next, mut engine) = (forms[1].clone(), Engine::from_form(forms[0].clone()));
+    let mut swaps = Vec::new();
+    let (_, least) = profile(PASSES, |n| {
+        let Some(n) = n else {
+            (next, engine) = (forms[1].clone(), Engine::from_form(forms[0].clone()));
+            return;
+        };
+        if n > 0 && n % SWITCH_EVERY == 0 {
+            let t0 = Instant::now();
+            engine.switch_form(&mut next).unwrap();
+            swaps.push(t0.elapsed().as_nanos() as f64);
+        }
+        engine.respond(&all[n], &mut g);
         engine.advance();
+        black_box(&g);
+    });
+    let after = |n: usize| n >= SWITCH_EVERY && n % SWITCH_EVERY < window;
+    let (near, far): (Vec<(usize, f64)>, Vec<(usize, f64)>) =
+        least.iter().copied().enumerate().partition(|&(n, _)| after(n));
+    show("switch_form (continue)", percentiles(swaps));
+    for (what, v) in [(format!("{window} cycles after a swap"), near), ("all other cycles".to_string(), far)]
+    {
+        let v: Vec<f64> = v.into_iter().map(|(_, t)| t).collect();
+        report(&format!("  {what}"), v);
+    }
+
+    let mut engine = Engine::from_form(forms[0].clone());
+    let mut state = engine.zeroed_state();
+    let mut export = Vec::new();
+    for (n, f) in all.iter().enumerate() {
+        if n > 0 && n % SWITCH_EVERY == 0 {
+            let t0 = Instant::now();
+            engine.export_state(&mut state).unwrap();
+            export.push(t0.elapsed().as_nanos() as f64);
+        }
+        engine.respond(f, &mut g);
+        engine.advance();
+    }
+    show("export_state (flush)", percentiles(export));
+
+    let (mut next, mut engine) = (forms[1].clone(), Engine::from_form(forms[0].clone()));
+    let mut rapid = Vec::new();
+    for (n, f) in all.iter().enumerate().take(50 * 37) {
         if n % 37 == 36 {
             let t0 = Instant::now();
             engine.switch_form(&mut next).unwrap();
-            let t1 = Instant::now();
-            engine.export_state(&mut state).unwrap();
-            swap.push((t1 - t0).as_nanos() as f64);
-            export.push(t1.elapsed().as_nanos() as f64);
+            rapid.push(t0.elapsed().as_nanos() as f64);
         }
+        engine.respond(f, &mut g);
+        engine.advance();
     }
-    println!("{} partitioned switches on the cycle thread:", s.name);
-    show("switch_form (flush)", percentiles(swap));
-    show("export_state", percentiles(export));
+    show("switch_form, 37 apart", percentiles(rapid));
 }
 
 fn bench_cycle(c: &mut Criterion) {
@@ -205,14 +301,45 @@ fn bench_cycle(c: &mut Criterion) {
     group.finish();
 }
 
+/// `respond` as in the real-time loop, right after the previous cycle's
+/// `advance` (only `respond` timed), for the direct form and the default
+/// partitioned layout.
+fn bench_respond(c: &mut Criterion) {
+    let s = scenarios().swap_remove(1);
+    let (m, p) = (s.spec.n_inputs, s.spec.n_outputs);
+    let mut group = c.benchmark_group("respond_b_6dof_72x7000");
+    group.sample_size(20).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    let mut g = vec![0.0; p];
+    for (name, kind) in [("direct", StrategyKind::Direct), ("partitioned", StrategyKind::PARTITIONED)] {
+        let mut engine = Engine::with_kind(&s.spec, kind).unwrap();
+        group.bench_function(name, |b| {
+            b.iter_custom(|iters| {
+                let mut spent = Duration::ZERO;
+                for n in 0..iters {
+                    let f = inputs(m, n as usize);
+                    let t0 = Instant::now();
+                    engine.respond(&f, &mut g);
+                    spent += t0.elapsed();
+                    black_box(&g);
+                    engine.advance();
+                }
+                spent
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().without_plots();
-    targets = bench_cycle
+    targets = bench_cycle, bench_respond
 }
 
 fn main() {
-    if !std::env::args().any(|a| a == "--list" || a == "--test") {
+    // CONVO_BENCH_CRITERION_ONLY=1: only the criterion benches (give a filter to pick them).
+    let printed = std::env::var_os("CONVO_BENCH_CRITERION_ONLY").is_none();
+    if printed && !std::env::args().any(|a| a == "--list" || a == "--test") {
         if std::env::var_os("CONVO_BENCH_SWITCH_ONLY").is_none() {
             per_cycle_times();
             batch_times();
