@@ -48,14 +48,17 @@
 //! for its whole window, and each `advance` spends the sum of the reserved
 //! rates (plus 5 %) on the items of all levels together, earliest deadline
 //! first, one item at a time, starting an item while the credit left is at
-//! least half its cost (the balance carries to the next cycle). Earliest
+//! least half its cost (the balance carries to the next cycle), and never
+//! taking a cycle's work beyond the largest item or twice the supply (an
+//! item that would waits to come first in the next cycle). Earliest
 //! deadline first with a supply equal to the reserved rates meets every
 //! deadline (the work of the jobs inside any window is at most what they
 //! reserved in it); an item still left at its job's deadline, by the
 //! rounding to whole items, is done then. In steady state every level has
-//! one job in its window, so every cycle gets the same budget: the cycle
-//! costs the head, the mean rate, and at most about half the largest item
-//! (one transform of `2·B_max` points) above it. Spreading each level on
+//! one job in its window, so every cycle gets the same budget: a cycle
+//! costs the head and the mean rate, or the head and one largest item (a
+//! transform of `2·B_max` points, which is indivisible here and so bounds
+//! the worst cycle: BENCHMARKS.md). Spreading each level on
 //! its own instead (the first version) let the levels' largest items fall
 //! into one cycle at their common block boundaries.
 //!
@@ -518,6 +521,11 @@ fn add_ahead(ring: &mut [f64], head: usize, ahead: usize, values: &[f64]) {
     }
 }
 
+/// The estimated cost of the largest item of any level of `form`.
+fn largest_item(form: &PartitionedForm) -> f64 {
+    form.levels.iter().flat_map(|k| (0..k.items.len()).map(|i| k.cost(i))).fold(0.0, f64::max)
+}
+
 /// The partitioned strategy (module doc).
 pub struct Partitioned {
     direct: DirectForm,
@@ -529,6 +537,8 @@ pub struct Partitioned {
     cycle: u64,
     /// Work (estimated cost) the schedule may still spend, carried between cycles.
     credit: f64,
+    /// The largest item of the forms flown since the strategy was made.
+    max_item: f64,
 }
 
 impl Partitioned {
@@ -544,7 +554,8 @@ impl Partitioned {
         });
         let head = std::mem::replace(&mut form.head, placeholder);
         let levels = form.layout.levels.iter().map(|&l| LevelState::new(l, m)).collect();
-        Partitioned { direct: DirectForm::from_kernels(head), form, levels, cycle: 0, credit: 0.0 }
+        let max_item = largest_item(&form);
+        Partitioned { direct: DirectForm::from_kernels(head), form, levels, cycle: 0, credit: 0.0, max_item }
     }
 
     /// Completes all pending block work, each job with its own kernels, and
@@ -578,6 +589,12 @@ impl Partitioned {
         let supply: f64 =
             self.levels.iter().flat_map(|s| &s.jobs).filter(|j| j.kernels.is_some()).map(|j| j.rate).sum();
         self.credit += SUPPLY_MARGIN * supply;
+        // No cycle does more than the largest item or twice the supply: an
+        // item that would take it beyond waits for the next cycle, where it
+        // comes first (otherwise a large item would fall on top of the
+        // smaller levels' items of the same cycle).
+        let cap = self.max_item.max(2.0 * SUPPLY_MARGIN * supply);
+        let mut work = 0.0;
         loop {
             let mut next: Option<(u64, usize, usize, f64)> = None;
             for (l, s) in self.levels.iter().enumerate() {
@@ -594,10 +611,11 @@ impl Partitioned {
                 self.credit = self.credit.min(0.0);
                 break;
             };
-            if self.credit < 0.5 * cost {
+            if self.credit < 0.5 * cost || (work > 0.0 && work + cost > cap) {
                 break;
             }
             self.credit -= cost;
+            work += cost;
             self.levels[l].step(j, rings, heads, now);
         }
         for s in &mut self.levels {
@@ -682,6 +700,7 @@ impl Strategy for Partitioned {
             s.seal(k, now, now + 1, rings, heads);
         }
         self.direct.swap_kernels(&mut other.head)?;
+        self.max_item = self.max_item.max(largest_item(other));
         std::mem::swap(&mut self.form, other);
         std::mem::swap(&mut self.form.head, &mut other.head);
         // A completed job may have added to the next cycle's partial answer.
