@@ -186,6 +186,9 @@ fn bench_reports_the_cost_and_simulate_methods_agree() {
     assert!(!ok && msg.contains("no.set") && !msg.contains("panicked"), "{msg}");
     let (ok, table) = convo(d, &["inspect", "my.set"]);
     assert!(ok && table.contains("plan: "), "{table}");
+    // Every strategy considered, with its cost per cycle and rounding bound.
+    let direct = table.lines().find(|l| l.contains("considered: direct")).unwrap_or_default();
+    assert!(direct.contains("per cycle") && direct.contains("rounding bound"), "{table}");
 
     let mut input = String::from("t,stick\n");
     for k in 0..300 {

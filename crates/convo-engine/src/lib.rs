@@ -58,7 +58,8 @@
 //!   same array, so export, import and both switches work alike;
 //! * the naive history sum ([`NaiveHistory`], the alternative the paper
 //!   improves upon, kept as a reference and a benchmark baseline; it does
-//!   not switch).
+//!   not switch, and neither the planner nor a flight configuration picks
+//!   it: see its module).
 //!
 //! The [`plan`] module chooses among them (and per pair, which kernels are
 //! short enough to stay whole in the direct form) from a cost model
@@ -138,7 +139,7 @@ pub use form::{Choice, Form, StrategyKind};
 pub use kernels::Kernels;
 pub use naive::NaiveHistory;
 pub use partitioned::{Layout, Partitioned, PartitionedForm};
-pub use plan::{plan, CostModel, Plan};
+pub use plan::{plan, Candidate, CostModel, Plan};
 pub use spec::{EngineSpec, PairKernel, SpecError, MAX_ORDER};
 pub use switch::{EngineState, InputHistory, PartialAnswers, SwitchError};
 pub use tail::{ModalTail, TailError, TailRow};
@@ -369,8 +370,10 @@ impl Engine {
     /// The `continue` switch for any strategy: as [`Engine::switch_continue`]
     /// with a prepared form (of this engine's strategy, from
     /// [`Form::for_configurations`]); the form flown so far comes back in
-    /// `form`. A strategy that defers work completes it first with the old
-    /// kernels (see [`partitioned`]). On error nothing changes.
+    /// `form`. The partitioned strategy computes the old form's pending
+    /// blocks over the following cycles, spread like any block, with spectra
+    /// it shares with the returned form (see [`partitioned`]): the swap moves
+    /// pointers. On error nothing changes.
     pub fn switch_form(&mut self, form: &mut Form) -> Result<(), SwitchError> {
         self.at_boundary()?;
         self.strategy.swap_form(form)

@@ -12,11 +12,24 @@
 //! ```
 //!
 //! with `U_ℓ` the units (output, segment) of level `ℓ` and `T_ℓ` their terms
-//! (pairs reaching the segment), see [`crate::partitioned`]. The worst cycle
-//! adds one largest unit to the mean. The constants are measured on the
-//! machine ([`CostModel::calibrate`]: a direct fold over a working set as
-//! large as the set's taps, the transforms at the sizes used, a spectrum
-//! multiply-add), so the choice follows the machine, not a rule of thumb.
+//! (pairs reaching the segment), see [`crate::partitioned`]. The schedule
+//! spends the mean every cycle, so the worst cycle is the mean plus at most
+//! one largest item (a transform of `2·B_max` points, or 64 bins of a unit's
+//! products). The constants are measured on the machine
+//! ([`CostModel::calibrate`]: a direct fold over a small and a large working
+//! set, the transforms at the sizes used, a spectrum multiply-add), so the
+//! choice follows the machine, not a rule of thumb.
+//!
+//! ## Calibration: once per process, a few milliseconds
+//!
+//! The measurement is made the first time a process asks for a model and
+//! kept for the rest of the process (a [`std::sync::OnceLock`]); it takes a
+//! few milliseconds (BENCHMARKS.md), so `convo inspect`, `convo bench` and a
+//! flight with `strategy = "auto"` pay it once, and nothing is written to
+//! disk (no cache file to go stale when the machine or its load changes).
+//! The tap cost depends on where the set's taps fit: it is measured with
+//! 32 Ki taps (in the core's caches) and 512 Ki taps (4 MB, beyond them) and
+//! interpolated on `log(taps)` between.
 //!
 //! ## The choice, per pair
 //!
@@ -33,8 +46,11 @@
 //! `Σ_k |v[k]|·max|F|` of an output: `ε·L` for a direct sum of `L` terms,
 //! `ε·(H + Σ_ℓ 3·log₂(2B_ℓ))` for the partitioned form (a head sum plus one
 //! forward and one inverse transform per level, each `O(ε log n)`), `ε` the
-//! double-precision unit roundoff.
+//! double-precision unit roundoff. Every strategy considered is listed with
+//! its predicted cost and bound ([`Plan::considered`]), as `convo inspect`
+//! prints them.
 
+use std::sync::OnceLock;
 use std::time::Instant;
 
 use crate::fft::{multiply_add, Complex64, RealFft};
@@ -67,45 +83,57 @@ fn median_ns(mut f: impl FnMut(), reps: usize) -> f64 {
     times[reps / 2]
 }
 
-impl CostModel {
-    /// Measures the constants on this machine (a few tens of ms), the direct
-    /// fold over `taps` taps (the working set of the set to plan, at most 1 M).
-    pub fn calibrate(taps: usize) -> CostModel {
-        let taps = taps.clamp(4096, 1 << 20);
-        let (m, len) = (8, taps / 8);
-        let spec = EngineSpec {
-            n_inputs: m,
-            n_outputs: 1,
-            output_order: vec![0],
-            pairs: (0..m)
-                .map(|j| PairKernel {
-                    input: j,
-                    output: 0,
-                    taps: (0..len).map(|k| 1.0 / (1 + k + j) as f64).collect(),
-                })
-                .collect(),
-            tail: None,
-        };
-        let mut direct = DirectForm::new(&spec);
-        let (f, mut z) = (vec![0.5; m], [0.0]);
-        let reps = (4_000_000 / taps).clamp(15, 400);
-        let cycle = median_ns(
-            || {
-                direct.respond(&f, &mut z);
-                direct.advance();
-            },
-            reps,
-        );
-        let tap_ns = cycle / taps as f64;
+/// The tap cost of a direct fold of `taps` taps (8 pairs into one output), ns.
+fn fold_ns(taps: usize, reps: usize) -> f64 {
+    let (m, len) = (8, taps / 8);
+    let spec = EngineSpec {
+        n_inputs: m,
+        n_outputs: 1,
+        output_order: vec![0],
+        pairs: (0..m)
+            .map(|j| PairKernel { input: j, output: 0, taps: vec![1.0 / (2 + j) as f64; len] })
+            .collect(),
+        tail: None,
+    };
+    let mut direct = DirectForm::new(&spec);
+    let (f, mut z) = (vec![0.5; m], [0.0]);
+    let cycle = median_ns(
+        || {
+            direct.respond(&f, &mut z);
+            direct.advance();
+        },
+        reps,
+    );
+    cycle / (m * len) as f64
+}
+
+/// Working sets of the tap measurement: in the caches, and beyond them.
+const SMALL_TAPS: usize = 1 << 15;
+const LARGE_TAPS: usize = 1 << 19;
+
+/// What is measured once per process (module doc).
+#[derive(Clone, Debug)]
+struct Measured {
+    small_tap_ns: f64,
+    large_tap_ns: f64,
+    bin_ns: f64,
+    fft_ns: Vec<(usize, f64)>,
+}
+
+impl Measured {
+    fn take() -> Measured {
+        let small_tap_ns = fold_ns(SMALL_TAPS, 41);
+        let large_tap_ns = fold_ns(LARGE_TAPS, 5);
         let (a, b) = (vec![Complex64::new(0.3, 0.1); 1025], vec![Complex64::new(0.2, -0.4); 1025]);
         let mut acc = vec![Complex64::new(0.0, 0.0); 1025];
-        let bin_ns = median_ns(|| multiply_add(&mut acc, &a, std::hint::black_box(&b)), 200) / 1025.0;
+        let bin_ns = median_ns(|| multiply_add(&mut acc, &a, std::hint::black_box(&b)), 51) / 1025.0;
+        std::hint::black_box(&acc);
         let fft_ns = FFT_SIZES
             .iter()
             .map(|&n| {
                 let mut fft = RealFft::new(n);
                 let (mut real, mut spec) = (vec![0.1; n], vec![Complex64::new(0.0, 0.0); n / 2 + 1]);
-                let reps = (200_000 / n).clamp(20, 2000);
+                let reps = (40_000 / n).clamp(9, 201);
                 let t = median_ns(
                     || {
                         fft.forward(&mut real, &mut spec);
@@ -116,8 +144,24 @@ impl CostModel {
                 (n, t / 2.0)
             })
             .collect();
-        std::hint::black_box(&acc);
-        CostModel { tap_ns, bin_ns, fft_ns }
+        Measured { small_tap_ns, large_tap_ns, bin_ns, fft_ns }
+    }
+}
+
+impl CostModel {
+    /// The model of this machine for a set of `taps` taps: measured the
+    /// first time a process asks (a few ms), then taken from that
+    /// measurement, the tap cost interpolated for `taps` (module doc).
+    pub fn calibrate(taps: usize) -> CostModel {
+        static MEASURED: OnceLock<Measured> = OnceLock::new();
+        let m = MEASURED.get_or_init(Measured::take);
+        let at = |t: usize| (t.clamp(SMALL_TAPS, LARGE_TAPS) as f64).ln();
+        let w = (at(taps) - at(SMALL_TAPS)) / (at(LARGE_TAPS) - at(SMALL_TAPS));
+        CostModel {
+            tap_ns: m.small_tap_ns + w * (m.large_tap_ns - m.small_tap_ns),
+            bin_ns: m.bin_ns,
+            fft_ns: m.fft_ns.clone(),
+        }
     }
 
     fn fft(&self, n: usize) -> f64 {
@@ -146,6 +190,25 @@ pub struct Plan {
     pub partitioned_pairs: usize,
     /// Rounding bound relative to `Σ|v|·max|F|` (module doc).
     pub rounding_bound: f64,
+    /// Every strategy considered, the chosen one among them, with its predicted
+    /// cost and bound: the direct form, and the cheapest partitioned layout
+    /// (if any cuts a pair), even when its worst cycle is too high.
+    pub considered: Vec<Candidate>,
+}
+
+/// One strategy the planner costed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    pub choice: Choice,
+    /// The layout, for a partitioned candidate.
+    pub layout: Option<Layout>,
+    /// Predicted mean and worst cycle, ns.
+    pub mean_ns: f64,
+    pub worst_ns: f64,
+    /// Rounding bound relative to `Σ|v|·max|F|`.
+    pub rounding_bound: f64,
+    /// Why it was not chosen (`None` for the chosen one).
+    pub rejected: Option<&'static str>,
 }
 
 impl Plan {
@@ -173,7 +236,8 @@ fn partitioned_cost(
             cut += 1;
         }
     }
-    let mut largest_unit: f64 = 0.0;
+    // The schedule's largest indivisible item: a transform or 64 bins of products.
+    let mut largest_item: f64 = 0.0;
     for level in layout.levels() {
         let b = level.block;
         let (mut units, mut terms) = (0usize, 0usize);
@@ -185,7 +249,7 @@ fn partitioned_cost(
                 if t > 0 {
                     units += 1;
                     terms += t;
-                    largest_unit = largest_unit.max(model.fft(2 * b) + (t * (b + 1)) as f64 * model.bin_ns);
+                    largest_item = largest_item.max(model.fft(2 * b)).max((t * 64) as f64 * model.bin_ns);
                 }
             }
         }
@@ -195,7 +259,7 @@ fn partitioned_cost(
         let fft = model.fft(2 * b);
         mean += ((k.n_inputs + units) as f64 * fft + (terms * (b + 1)) as f64 * model.bin_ns) / b as f64;
     }
-    (mean, mean + largest_unit, cut)
+    (mean, mean + largest_item, cut)
 }
 
 /// Chooses the strategy for `kernels` (module doc).
@@ -203,20 +267,20 @@ pub fn plan(kernels: &Kernels, model: &CostModel) -> Plan {
     let eps = f64::EPSILON / 2.0;
     let longest = kernels.capacity.iter().copied().max().unwrap_or(1);
     let direct_ns = model.tap_ns * kernels.total_taps() as f64;
-    let mut best = Plan {
+    let direct = Candidate {
         choice: Choice { kind: StrategyKind::Direct, direct_below: 0 },
         layout: None,
         mean_ns: direct_ns,
         worst_ns: direct_ns,
-        direct_ns,
-        direct_pairs: kernels.n_pairs(),
-        partitioned_pairs: 0,
         rounding_bound: eps * longest as f64,
+        rejected: None,
     };
     let mut lengths: Vec<usize> = kernels.pairs.iter().map(|p| p.len).collect();
     lengths.push(0);
     lengths.sort_unstable();
     lengths.dedup();
+    // The cheapest partitioned candidate, and how many pairs it cuts.
+    let mut cheapest: Option<(Candidate, usize)> = None;
     for first in [8, 16, 32, 64, 128] {
         for max in [64, 128, 256, 512, 1024, 2048] {
             if max < first || 2 * first >= longest {
@@ -225,11 +289,19 @@ pub fn plan(kernels: &Kernels, model: &CostModel) -> Plan {
             let layout = Layout::plan(longest, first, max);
             for &below in &lengths {
                 let (mean, worst, cut) = partitioned_cost(kernels, &layout, below, model);
-                if cut == 0 || worst > 2.0 * mean || mean >= best.mean_ns {
+                if cut == 0 {
                     continue;
                 }
+                // Among layouts whose worst cycle is within 2× the mean, the
+                // cheapest mean; a spiky layout only if there is no other.
+                let spiky = worst > 2.0 * mean;
+                if let Some((c, _)) = &cheapest {
+                    if (spiky, mean) >= (c.worst_ns > 2.0 * c.mean_ns, c.mean_ns) {
+                        continue;
+                    }
+                }
                 let levels: f64 = layout.levels().iter().map(|l| 3.0 * ((2 * l.block) as f64).log2()).sum();
-                best = Plan {
+                let candidate = Candidate {
                     choice: Choice {
                         kind: StrategyKind::Partitioned { first_block: first, max_block: max },
                         direct_below: below,
@@ -237,13 +309,36 @@ pub fn plan(kernels: &Kernels, model: &CostModel) -> Plan {
                     layout: Some(layout.clone()),
                     mean_ns: mean,
                     worst_ns: worst,
-                    direct_ns,
-                    direct_pairs: kernels.n_pairs() - cut,
-                    partitioned_pairs: cut,
                     rounding_bound: eps * (below.max(layout.head()) as f64 + levels),
+                    rejected: None,
                 };
+                cheapest = Some((candidate, cut));
             }
         }
     }
-    best
+    let mut considered = vec![direct];
+    let mut chosen = (0, 0);
+    if let Some((mut c, cut)) = cheapest {
+        if c.worst_ns > 2.0 * c.mean_ns {
+            c.rejected = Some("its worst cycle exceeds twice its mean");
+        } else if c.mean_ns >= direct_ns {
+            c.rejected = Some("not cheaper than the direct form");
+        } else {
+            considered[0].rejected = Some("dearer than the partitioned form");
+            chosen = (1, cut);
+        }
+        considered.push(c);
+    }
+    let c = considered[chosen.0].clone();
+    Plan {
+        choice: c.choice,
+        layout: c.layout,
+        mean_ns: c.mean_ns,
+        worst_ns: c.worst_ns,
+        direct_ns,
+        direct_pairs: kernels.n_pairs() - chosen.1,
+        partitioned_pairs: chosen.1,
+        rounding_bound: c.rounding_bound,
+        considered,
+    }
 }

@@ -322,9 +322,35 @@ fn planner_follows_the_cost_model() {
     assert!(matches!(plan.choice.kind, StrategyKind::Partitioned { .. }), "{plan:?}");
     assert!(plan.mean_ns < plan.direct_ns / 10.0 && plan.worst_ns <= 2.0 * plan.mean_ns, "{plan:?}");
     assert_eq!(plan.direct_ns, 8.0 * 5000.0);
+    // Both strategies are listed with their figures; the chosen one is the plan's.
+    let [direct, cut] = &plan.considered[..] else { panic!("two candidates: {plan:?}") };
+    assert_eq!(
+        (direct.choice.kind, direct.mean_ns, direct.rounding_bound),
+        (StrategyKind::Direct, 8.0 * 5000.0, f64::EPSILON / 2.0 * 5000.0)
+    );
+    assert!(direct.rejected.is_some() && cut.rejected.is_none());
+    assert_eq!(
+        (cut.choice, cut.mean_ns, cut.rounding_bound),
+        (plan.choice, plan.mean_ns, plan.rounding_bound)
+    );
+    assert_eq!(convo_engine::plan(&short, &cheap_fft()).considered.len(), 1, "nothing to cut in 12 taps");
     // Transforms as dear as taps: the direct form wins.
     let dear = convo_engine::CostModel { tap_ns: 1.0, bin_ns: 50.0, fft_ns: vec![(16, 1e4), (4096, 1e7)] };
-    assert_eq!(convo_engine::plan(&long, &dear).choice.kind, StrategyKind::Direct);
+    let dear_plan = convo_engine::plan(&long, &dear);
+    assert_eq!(dear_plan.choice.kind, StrategyKind::Direct);
+    assert!(dear_plan.considered[0].rejected.is_none() && dear_plan.considered[1].rejected.is_some());
+}
+
+/// The machine is measured once per process: a second model is the first
+/// one's measurement (two measurements would differ in their timings), with
+/// the tap cost chosen for the working set.
+#[test]
+fn the_cost_model_is_measured_once_per_process() {
+    let (a, b) = (convo_engine::CostModel::calibrate(1000), convo_engine::CostModel::calibrate(1 << 22));
+    assert_eq!(a.fft_ns, b.fft_ns);
+    assert_eq!(a.bin_ns, b.bin_ns);
+    assert!(a.fft_ns.iter().all(|&(_, t)| t > 0.0) && a.tap_ns > 0.0 && b.tap_ns > 0.0);
+    assert_eq!(convo_engine::CostModel::calibrate(1000), a);
 }
 
 proptest! {

@@ -88,6 +88,15 @@ pub fn plan_json(p: &Plan) -> serde_json::Value {
         "direct_pairs": p.direct_pairs,
         "partitioned_pairs": p.partitioned_pairs,
         "rounding_bound": p.rounding_bound,
+        "considered": p.considered.iter().map(|c| serde_json::json!({
+            "strategy": c.choice.kind.name(),
+            "kind": format!("{:?}", c.choice.kind),
+            "direct_below": c.choice.direct_below,
+            "predicted_mean_ns": c.mean_ns,
+            "predicted_worst_ns": c.worst_ns,
+            "rounding_bound": c.rounding_bound,
+            "rejected": c.rejected,
+        })).collect::<Vec<_>>(),
     })
 }
 
@@ -139,24 +148,46 @@ fn table(set: &convo_signatures::SignatureSet, k: &Kernels, chosen: &Plan, runs:
     s
 }
 
-/// One line describing a plan (also printed by `convo inspect`).
-pub fn plan_line(p: &Plan) -> String {
-    let how = match (p.choice.kind, &p.layout) {
+/// The strategy of a plan or candidate in words.
+fn described(
+    kind: convo_engine::StrategyKind,
+    layout: Option<&convo_engine::Layout>,
+    direct_below: usize,
+) -> String {
+    match (kind, layout) {
         (convo_engine::StrategyKind::Partitioned { .. }, Some(l)) => format!(
-            "partitioned (head {} taps, blocks {}; pairs up to {} taps whole in the direct form: {} direct, {} partitioned)",
+            "partitioned (head {} taps, blocks {}; pairs up to {} taps whole in the direct form)",
             l.head(),
             l.levels().iter().map(|v| format!("{}×{}", v.segments, v.block)).collect::<Vec<_>>().join(" "),
-            p.choice.direct_below.max(l.head()),
-            p.direct_pairs,
-            p.partitioned_pairs
+            direct_below.max(l.head()),
         ),
         _ => "direct (every tap folded every cycle)".to_string(),
-    };
-    format!(
-        "plan: {how}; predicted {} per cycle (worst {}), direct form {}; rounding bound {:.1e} of Σ|v|·max|F|",
+    }
+}
+
+/// The plan (also printed by `convo inspect`): a `plan:` line, then one
+/// line per strategy considered with its predicted cost per cycle and
+/// rounding bound, and why it was not chosen.
+pub fn plan_line(p: &Plan) -> String {
+    let mut s = format!(
+        "plan: {} ({} direct, {} partitioned pairs); predicted {} per cycle (worst {}), direct form {}; rounding bound {:.1e} of Σ|v|·max|F|",
+        described(p.choice.kind, p.layout.as_ref(), p.choice.direct_below),
+        p.direct_pairs,
+        p.partitioned_pairs,
         us(p.mean_ns),
         us(p.worst_ns),
         us(p.direct_ns),
         p.rounding_bound
-    )
+    );
+    for c in &p.considered {
+        s += &format!(
+            "\n  considered: {}: {} per cycle (worst {}), rounding bound {:.1e}; {}",
+            described(c.choice.kind, c.layout.as_ref(), c.choice.direct_below),
+            us(c.mean_ns),
+            us(c.worst_ns),
+            c.rounding_bound,
+            c.rejected.map_or("chosen".to_string(), |r| format!("not chosen: {r}"))
+        );
+    }
+    s
 }
