@@ -2,6 +2,20 @@
 //! output time, `z_i = Σ_j Σ_k v_ij[k]·F_{j,N−k}`. All the work falls in
 //! `respond`, so the output delay grows with the kernel length; it is kept as
 //! an independent reference and as the benchmark baseline the paper improves on.
+//!
+//! ## Reference only: it does not switch
+//!
+//! It refuses the `continue` switch and the state moves
+//! ([`crate::SwitchError::Unsupported`]), by choice. A `continue` switch
+//! would make it keep every configuration flown within a kernel length
+//! with the cycle it began (past inputs summed through the old kernels), and
+//! an export would have to form every future partial answer from the history
+//! at the boundary, `O(L²)` multiply-adds per output on the cycle thread —
+//! the very cost the paper's partial answers remove. Nothing flies it: the
+//! planner ([`crate::plan`]) considers only the direct and partitioned
+//! forms, and a flight configuration's `[engine] strategy` offers `direct`,
+//! `partitioned` and `auto`; it is made only by [`crate::Engine::naive`],
+//! for tests and benchmarks.
 
 use crate::{EngineSpec, Kernels, Strategy};
 

@@ -79,7 +79,8 @@ use crate::{Kernels, MAX_ORDER};
 #[non_exhaustive]
 pub enum SwitchError {
     #[error(
-        "the {strategy} strategy cannot switch kernels or move its partial answers; use the direct form"
+        "the {strategy} strategy cannot switch kernels or move its partial answers (it is a reference \
+         for tests and benchmarks); fly the direct or partitioned form"
     )]
     Unsupported { strategy: &'static str },
     #[error(
