@@ -234,14 +234,11 @@ fn switch_times() {
         black_box(&g);
     });
     let after = |n: usize| n >= SWITCH_EVERY && n % SWITCH_EVERY < window;
-    let (near, far): (Vec<(usize, f64)>, Vec<(usize, f64)>) =
-        least.iter().copied().enumerate().partition(|&(n, _)| after(n));
+    let pick =
+        |near: bool| least.iter().enumerate().filter(|&(n, _)| after(n) == near).map(|(_, &t)| t).collect();
     show("switch_form (continue)", percentiles(swaps));
-    for (what, v) in [(format!("{window} cycles after a swap"), near), ("all other cycles".to_string(), far)]
-    {
-        let v: Vec<f64> = v.into_iter().map(|(_, t)| t).collect();
-        report(&format!("  {what}"), v);
-    }
+    report(&format!("  {window} cycles after a swap"), pick(true));
+    report("  all other cycles", pick(false));
 
     let mut engine = Engine::from_form(forms[0].clone());
     let mut state = engine.zeroed_state();

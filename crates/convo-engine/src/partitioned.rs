@@ -252,6 +252,8 @@ pub struct PartitionedForm {
     /// Per level; shared with the jobs still computing with them after a swap.
     levels: Vec<Arc<LevelKernels>>,
     direct_below: usize,
+    /// The estimated cost of the largest item of any level.
+    max_item: f64,
 }
 
 impl PartitionedForm {
@@ -276,7 +278,7 @@ impl PartitionedForm {
         };
         let mut head = Kernels::from_valid(&head_spec);
         head.capacity.clone_from(&kernels.capacity);
-        let levels = layout
+        let levels: Vec<Arc<LevelKernels>> = layout
             .levels
             .iter()
             .map(|level| {
@@ -313,7 +315,8 @@ impl PartitionedForm {
                 Arc::new(lk)
             })
             .collect();
-        PartitionedForm { kernels, head, layout, levels, direct_below }
+        let max_item = levels.iter().flat_map(|k| (0..k.items.len()).map(|i| k.cost(i))).fold(0.0, f64::max);
+        PartitionedForm { kernels, head, layout, levels, direct_below, max_item }
     }
 
     /// The stored-form kernels (whole, uncut).
@@ -521,11 +524,6 @@ fn add_ahead(ring: &mut [f64], head: usize, ahead: usize, values: &[f64]) {
     }
 }
 
-/// The estimated cost of the largest item of any level of `form`.
-fn largest_item(form: &PartitionedForm) -> f64 {
-    form.levels.iter().flat_map(|k| (0..k.items.len()).map(|i| k.cost(i))).fold(0.0, f64::max)
-}
-
 /// The partitioned strategy (module doc).
 pub struct Partitioned {
     direct: DirectForm,
@@ -554,7 +552,7 @@ impl Partitioned {
         });
         let head = std::mem::replace(&mut form.head, placeholder);
         let levels = form.layout.levels.iter().map(|&l| LevelState::new(l, m)).collect();
-        let max_item = largest_item(&form);
+        let max_item = form.max_item;
         Partitioned { direct: DirectForm::from_kernels(head), form, levels, cycle: 0, credit: 0.0, max_item }
     }
 
@@ -700,7 +698,7 @@ impl Strategy for Partitioned {
             s.seal(k, now, now + 1, rings, heads);
         }
         self.direct.swap_kernels(&mut other.head)?;
-        self.max_item = self.max_item.max(largest_item(other));
+        self.max_item = self.max_item.max(other.max_item);
         std::mem::swap(&mut self.form, other);
         std::mem::swap(&mut self.form.head, &mut other.head);
         // A completed job may have added to the next cycle's partial answer.
