@@ -46,10 +46,19 @@ fn listing(dir: &Path) -> Vec<String> {
 
 #[test]
 fn build_inspect_simulate_give_the_exact_response() {
+    // FIR kernels alone (z integrated once), and the default: FIR heads and an
+    // exact modal tail (the integrator a pole at one, every output order 0).
+    build_inspect_simulate(&["--tail", "none"], "stick->z", "1");
+    build_inspect_simulate(&[], "stick->z*", "0");
+}
+
+fn build_inspect_simulate(tail: &[&str], z_pair: &str, z_order: &str) {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     std::fs::write(d.join("lag.json"), MODEL).unwrap();
-    let (ok, text) = convo(d, &["build", "lag.json", "--dt", "0.02", "-o", "my.set"]);
+    let mut args = vec!["build", "lag.json", "--dt", "0.02", "-o", "my.set"];
+    args.extend_from_slice(tail);
+    let (ok, text) = convo(d, &args);
     assert!(ok, "{text}");
     assert!(!text.contains("warning"), "an exact integrator is no warning: {text}");
 
@@ -61,7 +70,8 @@ fn build_inspect_simulate_give_the_exact_response() {
         assert!(table.contains(want), "inspect lacks {want}:\n{table}");
     }
     let z_line = table.lines().find(|l| l.starts_with("stick->z")).unwrap();
-    assert!(z_line.split_whitespace().nth(3) == Some("1"), "z is integrated once: {z_line}");
+    assert_eq!(z_line.split_whitespace().next(), Some(z_pair), "{table}");
+    assert!(z_line.split_whitespace().nth(3) == Some(z_order), "z's order is {z_order}: {z_line}");
 
     // A unit step held from cycle 0; 'stick' is the only input.
     let n = 400;

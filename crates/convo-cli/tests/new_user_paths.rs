@@ -26,8 +26,9 @@ fn example() -> String {
 #[test]
 fn a_build_that_cuts_every_pair_says_so_in_one_line_and_verbose_lists_them() {
     let dir = tempfile::tempdir().unwrap();
-    // A 5-s length cap cuts pairs of the example vehicle (its signatures are 10–17 s at --tol 1e-9).
-    let args = ["build", &example(), "--max-length", "5", "-o", "short.set"];
+    // A 5-s length cap cuts pairs of the example vehicle held by FIR kernels alone (its
+    // signatures are 10–17 s at --tol 1e-9; with a modal tail, the default, nothing is cut).
+    let args = ["build", &example(), "--max-length", "5", "--tail", "none", "-o", "short.set"];
     let (ok, _, err) = convo(dir.path(), &args);
     assert!(ok, "{err}");
     let warnings: Vec<&str> = err.lines().filter(|l| l.starts_with("warning:")).collect();
@@ -37,8 +38,10 @@ fn a_build_that_cuts_every_pair_says_so_in_one_line_and_verbose_lists_them() {
         "{err}"
     );
     assert!(err.contains("MB on disk"), "{err}");
-    let (ok, _, err) =
-        convo(dir.path(), &["build", &example(), "--max-length", "5", "--verbose", "-o", "v.set"]);
+    let (ok, _, err) = convo(
+        dir.path(),
+        &["build", &example(), "--max-length", "5", "--tail", "none", "--verbose", "-o", "v.set"],
+    );
     assert!(ok, "{err}");
     let listed = err.lines().filter(|l| l.starts_with("warning:") && l.contains("cut by")).count();
     let pairs: usize = warnings[0].split(" of ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();

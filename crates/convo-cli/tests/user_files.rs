@@ -111,7 +111,7 @@ fn overwriting_a_set_keeps_the_users_notes_in_it() {
     fs::write(set.join("NOTES.txt"), "flown on Tuesday\n").unwrap();
     let again = vehicle(dir.path());
     assert_eq!(fs::read_to_string(again.join("NOTES.txt")).unwrap(), "flown on Tuesday\n");
-    assert_eq!(listing(&set), ["NOTES.txt", "kernels.bin", "kernels.csv", "manifest.toml"]);
+    assert_eq!(listing(&set), ["NOTES.txt", "kernels.bin", "kernels.csv", "manifest.toml", "tail.toml"]);
     assert_eq!(listing(dir.path()), ["h.set"], "no hidden folder left");
 }
 
@@ -141,7 +141,7 @@ fn outputs_onto_inputs_are_refused_before_anything_runs() {
     assert_eq!(fs::read_to_string(d.join("in.csv")).unwrap(), script);
     assert_eq!(fs::read_to_string(d.join("h.set/manifest.toml")).unwrap(), manifest);
     assert_eq!(listing(d), ["h.set", "in.csv"]);
-    assert_eq!(listing(&d.join("h.set")), ["kernels.bin", "kernels.csv", "manifest.toml"]);
+    assert_eq!(listing(&d.join("h.set")), ["kernels.bin", "kernels.csv", "manifest.toml", "tail.toml"]);
 }
 
 #[test]
@@ -460,7 +460,16 @@ fn a_demo_rerun_keeps_the_users_files_refuses_their_configurations_and_holds_one
 
     // A configuration added by `library add`: refused before anything is
     // built, the library untouched.
-    vehicle(d);
+    // (The demo's library is held by FIR kernels with the heading integrated, so the set
+    // added is built so too; a set with a modal tail is refused there, naming --tail none.)
+    let r = vehicle(d);
+    let r2 =
+        convo(d, &["library", "add", "out/hover-vtol.lib", "--name", "mine", "--from", r.to_str().unwrap()]);
+    assert!(!r2.ok && r2.err.contains("--tail none"), "{}", r2.err);
+    fs::remove_dir_all(&r).unwrap();
+    let built =
+        convo(d, &["build", example("hover-vtol.json").to_str().unwrap(), "--tail", "none", "-o", "h.set"]);
+    assert!(built.ok, "{}", built.err);
     let r = convo(d, &["library", "add", "out/hover-vtol.lib", "--name", "mine", "--from", "h.set"]);
     assert!(r.ok, "{}", r.err);
     let index = fs::read_to_string(out.join("hover-vtol.lib/library.toml")).unwrap();

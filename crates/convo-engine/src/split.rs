@@ -294,16 +294,33 @@ pub fn plan_within(kernels: &Kernels, model: &CostModel, tolerance: f64, max_ste
                 continue;
             }
             let longest = kernels.capacity.iter().copied().max().unwrap_or(1);
+            let choice = Choice { kind: StrategyKind::Split { n, head }, direct_below: 0 };
+            let rounding_bound = f64::EPSILON / 2.0 * longest as f64;
+            // What was considered: the exact candidates, and the splits that were
+            // cheaper in turn (each replaced by the next cheaper one), then this one.
+            let mut considered = std::mem::take(&mut best.0.considered);
+            for c in considered.iter_mut().filter(|c| c.rejected.is_none()) {
+                c.rejected = Some("a cheaper split is within the allowed error");
+            }
+            considered.push(crate::plan::Candidate {
+                choice,
+                layout: None,
+                mean_ns,
+                worst_ns,
+                rounding_bound,
+                rejected: None,
+            });
             best = (
                 Plan {
-                    choice: Choice { kind: StrategyKind::Split { n, head }, direct_below: 0 },
+                    choice,
                     layout: None,
                     mean_ns,
                     worst_ns,
                     direct_ns: best.0.direct_ns,
                     direct_pairs: kernels.n_pairs() - split,
                     partitioned_pairs: 0,
-                    rounding_bound: f64::EPSILON / 2.0 * longest as f64,
+                    rounding_bound,
+                    considered,
                 },
                 relative,
             );

@@ -634,7 +634,7 @@ fn check_configuration(library: &str, baseline: &SignatureSet, c: &Configuration
         let held = o.output_order[s.output];
         if crate::tail::row(o, s.input, s.output).is_some() && held < resolved_order {
             let detail = format!(
-                "has a modal tail at order {held}, but its output is held at order {resolved_order} in the baseline; build the configuration's set at order {resolved_order}"
+                "has a modal tail at order {held}, but its output is held at order {resolved_order} in the baseline; build the configuration's set at order {resolved_order} (FIR kernels alone: `convo build … --tail none`)"
             );
             problems.push(LibraryError::Tail {
                 library: library.clone(),

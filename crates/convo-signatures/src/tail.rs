@@ -44,9 +44,15 @@ pub const MAX_SPAN: usize = 1 << 20;
 /// it never decays.
 pub const POLE_AT_ONE: f64 = 1.0 - 1e-12;
 
-/// The largest modulus a tail's eigenvalue may have: one (a pole at one,
-/// an integrator) to rounding.
+/// The largest modulus a tail's eigenvalue may have whatever the horizon:
+/// one (a pole at one, an integrator) to rounding.
 pub const MAX_MODULUS: f64 = 1.0 + 1e-9;
+
+/// The growth over the set's horizon a near-zero mode may have: the model
+/// builder holds a mode with `σ·T ≤ 0.1` as a near-integrator (it grows by
+/// at most `e^0.1` over the horizon `T`, `convo_models::modes`), so a tail
+/// may hold it too.
+pub const HORIZON_GROWTH: f64 = 0.1;
 
 /// The tail row of pair (`input`, `output`), if the set has one.
 pub fn row(set: &SignatureSet, input: usize, output: usize) -> Option<&TailRow> {
@@ -164,13 +170,18 @@ pub fn settles(set: &SignatureSet, s: &Signature) -> bool {
     v[n - 1].abs() <= 1e-9 * peak
 }
 
-/// A problem with the stability of the tail, if any: a mode that grows.
-pub fn unstable(tail: &ModalTail) -> Option<String> {
+/// A problem with the stability of the tail, if any: a mode that grows by
+/// more than [`HORIZON_GROWTH`] (as `σ·T`) over the horizon `horizon_s` at
+/// cycle `dt`, or above [`MAX_MODULUS`] if that allows more.
+pub fn unstable(tail: &ModalTail, dt: f64, horizon_s: f64) -> Option<String> {
     let rho = *moduli(tail).first()?;
-    (rho > MAX_MODULUS).then(|| {
+    let per_cycle = if dt > 0.0 && horizon_s > 0.0 { HORIZON_GROWTH * dt / horizon_s } else { 0.0 };
+    let limit = MAX_MODULUS.max(per_cycle.exp());
+    (rho > limit).then(|| {
         format!(
-            "the modal tail's transition has an eigenvalue of modulus {rho:.6}, above one: its response grows \
-             without bound; a tail holds decaying modes and poles at one only — rebuild the set"
+            "the modal tail's transition has an eigenvalue of modulus {rho:.9}, above one: its response grows \
+             by more than e^{HORIZON_GROWTH} over the set's {horizon_s} s horizon; a tail holds decaying modes, \
+             poles at one and near-zero modes only — rebuild the set"
         )
     })
 }

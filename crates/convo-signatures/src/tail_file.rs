@@ -198,7 +198,8 @@ pub fn read(path: &Path, text: &str, set: &SignatureSet) -> Result<ModalTail, Io
         rows.push(TailRow { input, output, c: r.c.clone() });
     }
     let tail = ModalTail { n_states: n, a: f.a.concat(), b, rows };
-    if let Some(why) = crate::tail::unstable(&tail) {
+    let horizon = set.provenance.max_length_s.unwrap_or(600.0);
+    if let Some(why) = crate::tail::unstable(&tail, set.dt, horizon) {
         return Err(err(format!("key `a`: {why}")));
     }
     Ok(tail)

@@ -162,8 +162,7 @@ fn described(
             direct_below.max(l.head()),
         ),
         (convo_engine::StrategyKind::Split { n, head }, _) => format!(
-            "split (the paper's two-speed split: head {head} taps every cycle, the tail every {n} cycles; {} pairs whole)",
-            p.direct_pairs
+            "split (the paper's two-speed split: head {head} taps every cycle, the tail every {n} cycles; not exact)"
         ),
         _ => "direct (every tap folded every cycle)".to_string(),
     }
