@@ -699,7 +699,8 @@ fn validate(set: &SignatureSet) -> Result<(), IoError> {
         };
         return invalid(format!("{e}{pair}"));
     }
-    if let Some(why) = set.tail.as_ref().and_then(crate::tail::unstable) {
+    let horizon = set.provenance.max_length_s.unwrap_or(600.0);
+    if let Some(why) = set.tail.as_ref().and_then(|t| crate::tail::unstable(t, set.dt, horizon)) {
         return invalid(why);
     }
     Ok(())
