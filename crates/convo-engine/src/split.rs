@@ -50,9 +50,9 @@
 //! Block `M` is complete at the `advance` of cycle `Mn + n − 1`; its work is
 //! spread evenly over that `advance` and the next `n − 1`: the `q`-th of
 //! them folds the `q`-th of `n` equal runs of `d` (the seam with the first).
-//! Run `q` is `d ≥ D + q·⌈(L_max − H)/n⌉`, for cycles `≥ Mn + H + n − 1 + q
-//! > Mn + n + q − 1`, the last cycle that advance has folded: always ahead
-//! (`H ≥ n`). So every cycle does `1/n` of a block (and one cycle in `n`
+//! Run `q` is `d ≥ D + q·⌈(L_max − H)/n⌉`, for cycles
+//! `≥ Mn + H + n − 1 + q`, beyond `Mn + n + q − 1`, the last cycle that
+//! advance has folded: always ahead (`H ≥ n`). So every cycle does `1/n` of a block (and one cycle in `n`
 //! the seam): no spike.
 //!
 //! ## The error it adds, bounded

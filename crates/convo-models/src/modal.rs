@@ -352,6 +352,7 @@ pub(crate) fn head_floor(w: &[f64], tail: &[f64]) -> Vec<f64> {
 
 /// Per pair: `t[0] = 0`, `t[k] = c_i·a^(k−1)·b_j` for `k = 1 … len − 1`,
 /// each input's slow state propagated once for all its pairs.
+#[allow(clippy::needless_range_loop)] // k indexes the cycle of every pair's row at once
 fn tail_values(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>, pairs: &[ExactPair]) -> Vec<Vec<f64>> {
     let s = a.nrows();
     let mut out: Vec<Vec<f64>> = pairs.iter().map(|p| vec![0.0; p.w.len()]).collect();

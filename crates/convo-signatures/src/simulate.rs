@@ -168,7 +168,7 @@ pub fn simulate_stream<R: std::io::Read>(
 ) -> Result<usize, SimulateError> {
     /// What runs the blocks: the real-time engine row by row, or block FFT.
     enum Runner {
-        Engine(Engine),
+        Engine(Box<Engine>),
         Fft(Box<convo_engine::batch::BlockConvolver>),
     }
     let spec_error = |source| SimulateError::Spec { set: set.name.clone(), source };
@@ -178,7 +178,7 @@ pub fn simulate_stream<R: std::io::Read>(
             let kernels = convo_engine::Kernels::new(&set.engine_spec()).map_err(spec_error)?;
             Runner::Fft(Box::new(convo_engine::batch::BlockConvolver::new(&kernels, None)))
         }
-        _ => Runner::Engine(engine(set)?),
+        _ => Runner::Engine(Box::new(engine(set)?)),
     };
     let trims: Vec<f64> = set.outputs.iter().map(|c| if totals { c.trim } else { 0.0 }).collect();
     let names = set.outputs.iter().map(|c| c.name.as_str());
