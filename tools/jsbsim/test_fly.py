@@ -70,8 +70,16 @@ class ReadmePath(unittest.TestCase):
         with open(os.path.join(self.tmp, "c172.json")) as f:
             trim = {o["name"]: o["trim"] for o in json.load(f)["outputs"]}
         build = self.run_tool([self.convo, "build", "c172.json", "-o", "c172.set"], "convo build")
+        # The slow modes (phugoid, spiral, heading, altitude) are held exactly in a modal tail:
+        # nothing is cut or snapped, so no warning; the summary line says what the tail holds.
         warnings = [l for l in build.stderr.splitlines() if l.startswith("warning:")]
-        self.assertEqual(len(warnings), 1, "the build's warnings come as one summary line:\n" + build.stderr)
+        self.assertEqual(warnings, [], "an exact build warns of nothing:\n" + build.stderr)
+        self.assertIn("modal tail:", build.stderr)
+        # FIR kernels alone (--tail none) cut the slow tails: one summary line of warnings.
+        fir = self.run_tool([self.convo, "build", "c172.json", "--tail", "none", "-o", "c172-fir.set"],
+                            "convo build --tail none")
+        warnings = [l for l in fir.stderr.splitlines() if l.startswith("warning:")]
+        self.assertEqual(len(warnings), 1, "the build's warnings come as one summary line:\n" + fir.stderr)
         self.assertIn("pairs cut", warnings[0])
         self.assertIn("--verbose", warnings[0])
 
