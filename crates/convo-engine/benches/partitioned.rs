@@ -125,7 +125,7 @@ fn per_cycle_times() {
     for (name, kind) in kinds() {
         let mut engine = Engine::with_kind(&s.spec, kind).unwrap();
         let mut respond = Vec::with_capacity(CYCLES);
-        let passes = if kind == StrategyKind::PARTITIONED { PASSES } else { 1 };
+        let passes = if matches!(kind, StrategyKind::Partitioned { .. }) { PASSES } else { 1 };
         let (cycle, least) = profile(passes, |n| {
             let Some(n) = n else { return engine.reset() };
             let t0 = Instant::now();
