@@ -11,6 +11,10 @@
 //!             + Σ_ℓ [ (m + U_ℓ) · t_fft(2B_ℓ) + T_ℓ · (B_ℓ + 1) · t_bin ] / B_ℓ
 //! ```
 //!
+//! and, for a set with a modal tail ([`crate::tail`]), every strategy adds
+//! `t_tap ·` the tail's multiply-adds per cycle ([`Kernels::tail_multiply_adds`]):
+//! the engine runs the tail beside whichever strategy flies the FIR heads.
+//!
 //! with `U_ℓ` the units (output, segment) of level `ℓ` and `T_ℓ` their terms
 //! (pairs reaching the segment), see [`crate::partitioned`]. The schedule
 //! spends the mean every cycle, so the worst cycle is the mean plus at most
@@ -266,7 +270,9 @@ fn partitioned_cost(
 pub fn plan(kernels: &Kernels, model: &CostModel) -> Plan {
     let eps = f64::EPSILON / 2.0;
     let longest = kernels.capacity.iter().copied().max().unwrap_or(1);
-    let direct_ns = model.tap_ns * kernels.total_taps() as f64;
+    // The modal tail runs beside every strategy: the same cost in each (module doc).
+    let tail_ns = model.tap_ns * kernels.tail_multiply_adds() as f64;
+    let direct_ns = model.tap_ns * kernels.total_taps() as f64 + tail_ns;
     let direct = Candidate {
         choice: Choice { kind: StrategyKind::Direct, direct_below: 0 },
         layout: None,
@@ -289,6 +295,7 @@ pub fn plan(kernels: &Kernels, model: &CostModel) -> Plan {
             let layout = Layout::plan(longest, first, max);
             for &below in &lengths {
                 let (mean, worst, cut) = partitioned_cost(kernels, &layout, below, model);
+                let (mean, worst) = (mean + tail_ns, worst + tail_ns);
                 if cut == 0 {
                     continue;
                 }

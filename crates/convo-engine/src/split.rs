@@ -289,7 +289,9 @@ pub fn plan_within(kernels: &Kernels, model: &CostModel, tolerance: f64, max_ste
             let (mean, worst, bound, split) = candidate(kernels, n, head, max_step);
             let relative =
                 bound.iter().zip(&scale).map(|(b, s)| if *s > 0.0 { b / s } else { 0.0 }).fold(0.0, f64::max);
-            let (mean_ns, worst_ns) = (model.tap_ns * mean, model.tap_ns * worst);
+            // The modal tail, if any, runs beside the split as beside the exact plan.
+            let tail = kernels.tail_multiply_adds() as f64;
+            let (mean_ns, worst_ns) = (model.tap_ns * (mean + tail), model.tap_ns * (worst + tail));
             if split == 0 || relative > tolerance || mean_ns >= best.0.mean_ns || worst_ns > 2.0 * mean_ns {
                 continue;
             }

@@ -70,8 +70,10 @@ proptest! {
         let reference = sys.simulate(&inputs);
         for mut engine in strategies(&spec) {
             let e = rel_err(&fly(&mut engine, &inputs), &reference);
-            // An output stored at order 2 sums rounding twice more (the engine's integrators).
-            let tol = if raise == 2 { 1e-11 } else { 1e-12 };
+            // An output stored at order 2 sums the stored form's rounding twice more (the
+            // engine's integrators): up to ε·N²/2 ≈ 1.2e-10 of it over N = 1500 cycles (seen:
+            // 1.9e-11, seed 869146); orders 0 and 1 within ε·N.
+            let tol = if raise == 2 { 1.2e-10 } else { 1e-12 };
             prop_assert!(e < tol, "{}: {:e}", engine.strategy_name(), e);
         }
     }
@@ -256,4 +258,28 @@ fn tails_refuse_what_they_cannot_do() {
     let err = singular.raised_to(&[1, 0, 0]).unwrap_err();
     assert_eq!(err, SpecError::Tail(TailError::SingularTransition { n: 6 }));
     assert!(err.to_string().contains("same order"), "{err}");
+}
+
+#[test]
+fn the_planner_counts_the_tail_in_every_strategys_cost() {
+    let sys = random_system(7, 2, 2, true).sample(DT);
+    let spec = sys.split(HEAD);
+    let k = Kernels::new(&spec).unwrap();
+    let model = convo_engine::CostModel { tap_ns: 1.0, bin_ns: 1.0, fft_ns: vec![(512, 1.0)] };
+    let plan = convo_engine::plan(&k, &model);
+    // 1 ns a multiply-add: the direct form costs its taps plus the tail's 80 (above).
+    let taps = spec.total_taps() as f64;
+    assert_eq!(plan.direct_ns, taps + 80.0);
+    let without = convo_engine::plan(&Kernels::new(&EngineSpec { tail: None, ..spec }).unwrap(), &model);
+    assert_eq!(without.direct_ns, taps);
+    // The same candidate with and without the tail (the direct form always; a layout if
+    // the cheapest is the same both ways) differs by the tail's cost.
+    let mut same = 0;
+    for c in &plan.considered {
+        for w in without.considered.iter().filter(|w| (w.choice, &w.layout) == (c.choice, &c.layout)) {
+            assert_eq!((c.mean_ns - w.mean_ns, c.worst_ns - w.worst_ns), (80.0, 80.0), "{c:?}");
+            same += 1;
+        }
+    }
+    assert!(same >= 1);
 }
