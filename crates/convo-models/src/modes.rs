@@ -346,15 +346,7 @@ pub(crate) fn judge_for_tail(
             continue;
         }
         if sigma * horizon > SNAP_LIMIT {
-            return Err(ModelError::Divergent {
-                origin: origin.to_string(),
-                eigenvalue: format_eigenvalue(lambda),
-                doubling_time_s: std::f64::consts::LN_2 / sigma,
-                growth: (sigma * horizon).exp(),
-                horizon_s: horizon,
-                snap_limit: SNAP_LIMIT,
-                snap_horizon_s: SNAP_LIMIT / mag,
-            });
+            return Err(divergent(lambda, horizon, origin));
         }
         if omega != 0.0 && sigma * horizon > -SNAP_LIMIT {
             return Err(ModelError::Undamped {
@@ -374,6 +366,20 @@ pub(crate) fn judge_for_tail(
     Ok(eigenvalues)
 }
 
+/// The error for a mode that grows materially within the horizon (`σ·T > SNAP_LIMIT`).
+fn divergent(lambda: Complex<f64>, horizon: f64, origin: &str) -> ModelError {
+    let (sigma, mag) = (lambda.re, lambda.norm());
+    ModelError::Divergent {
+        origin: origin.to_string(),
+        eigenvalue: format_eigenvalue(lambda),
+        doubling_time_s: std::f64::consts::LN_2 / sigma,
+        growth: (sigma * horizon).exp(),
+        horizon_s: horizon,
+        snap_limit: SNAP_LIMIT,
+        snap_horizon_s: SNAP_LIMIT / mag,
+    }
+}
+
 /// Classifies one eigenvalue; `Ok(true)` when it is to be snapped to zero.
 fn judge(lambda: Complex<f64>, horizon: f64, origin: &str, modes: &mut Modes) -> Result<bool, ModelError> {
     modes.eigenvalues.push(lambda);
@@ -383,15 +389,7 @@ fn judge(lambda: Complex<f64>, horizon: f64, origin: &str, modes: &mut Modes) ->
         return Ok(true);
     }
     if sigma * horizon > SNAP_LIMIT {
-        return Err(ModelError::Divergent {
-            origin: origin.to_string(),
-            eigenvalue: format_eigenvalue(lambda),
-            doubling_time_s: std::f64::consts::LN_2 / sigma,
-            growth: (sigma * horizon).exp(),
-            horizon_s: horizon,
-            snap_limit: SNAP_LIMIT,
-            snap_horizon_s: SNAP_LIMIT / mag,
-        });
+        return Err(divergent(lambda, horizon, origin));
     }
     if omega != 0.0 {
         let envelope = (sigma * horizon).exp();
