@@ -165,7 +165,7 @@ pub use partitioned::{Layout, Partitioned, PartitionedForm};
 pub use plan::{plan, Candidate, CostModel, Plan};
 pub use spec::{EngineSpec, PairKernel, SpecError, MAX_ORDER};
 pub use split::{Split, SplitForm};
-pub use switch::{EngineState, InputHistory, PartialAnswers, SwitchError};
+pub use switch::{EngineState, InputHistory, PartialAnswers, PendingWork, SwitchError};
 pub use tail::{ModalTail, TailError, TailRow};
 
 use switch::integrate;
@@ -218,6 +218,21 @@ pub trait Strategy: Send {
     fn export_partial_answers(&mut self, pa: &mut PartialAnswers) -> Result<(), SwitchError> {
         let _ = pa;
         Err(SwitchError::Unsupported { strategy: self.name() })
+    }
+
+    /// A buffer for [`Strategy::export_deferred`] shaped for this strategy
+    /// (empty if it defers no work). Allocates: make it before flying.
+    fn pending_buffer(&self) -> PendingWork {
+        PendingWork::default()
+    }
+
+    /// As [`Strategy::export_partial_answers`], but work the strategy has
+    /// deferred is not done: it is copied into `pending` (made by
+    /// [`Strategy::pending_buffer`]), to be completed off the cycle thread
+    /// ([`EngineState::complete_pending`]). The default completes it.
+    fn export_deferred(&mut self, pa: &mut PartialAnswers, pending: &mut PendingWork) -> Result<(), SwitchError> {
+        pending.deactivate();
+        self.export_partial_answers(pa)
     }
 
     /// Replaces the partial answers by `pa`, or adds `pa` to them.
@@ -456,18 +471,46 @@ impl Engine {
             partial_answers: PartialAnswers::zeroed(self.strategy.ring_capacity()),
             integrators: vec![[0.0; MAX_ORDER]; self.order.len()],
             tail: TailStates::zeroed(self.tail.bank().cloned()),
+            pending: self.strategy.pending_buffer(),
         }
     }
 
     /// Copies the engine's state at this cycle boundary into `state` (shaped
-    /// by [`Engine::zeroed_state`] or [`EngineState::zeroed`]). No allocation.
+    /// by [`Engine::zeroed_state`] or [`EngineState::zeroed`]), completing
+    /// first the block work a strategy has deferred (the partitioned one's
+    /// pending blocks, the split's pending block: up to a block's work of
+    /// every level at once). No allocation. [`Engine::export_state_deferred`]
+    /// leaves that work to be done off the cycle thread.
     pub fn export_state(&mut self, state: &mut EngineState) -> Result<(), SwitchError> {
+        self.export(state, false)
+    }
+
+    /// The `replay` switch's export without a spike: as
+    /// [`Engine::export_state`], but the work the strategy has deferred is
+    /// not done on the cycle thread: the partial answers are copied as they
+    /// are, with a copy of the pending work's description (its inputs, its
+    /// progress, and a shared reference to the kernels it belongs to) into
+    /// the state's buffer ([`Engine::zeroed_state`] makes one). O(state), no
+    /// allocation; the engine flies on unchanged. The state is complete once
+    /// [`EngineState::complete_pending`] has run, off the cycle thread
+    /// ([`EngineState::replay_correction`] and [`EngineState::subtract`] do
+    /// it); into a state without the buffer this is [`Engine::export_state`].
+    pub fn export_state_deferred(&mut self, state: &mut EngineState) -> Result<(), SwitchError> {
+        self.export(state, true)
+    }
+
+    fn export(&mut self, state: &mut EngineState, deferred: bool) -> Result<(), SwitchError> {
         self.at_boundary()?;
         state.check_order(&self.order)?;
         if !state.tail.same_bank(&self.tail) {
             return Err(SwitchError::TailBankDiffers);
         }
-        self.strategy.export_partial_answers(&mut state.partial_answers)?;
+        if deferred {
+            self.strategy.export_deferred(&mut state.partial_answers, &mut state.pending)?;
+        } else {
+            self.strategy.export_partial_answers(&mut state.partial_answers)?;
+            state.pending.deactivate();
+        }
         state.integrators.copy_from_slice(&self.acc);
         state.tail.combine(&self.tail, |_, b| b);
         state.cycle = self.cycle;
@@ -484,6 +527,9 @@ impl Engine {
     /// carried to this one by free evolution, in place
     /// ([`EngineState::advance_free`]). No allocation.
     pub fn add_state(&mut self, state: &mut EngineState) -> Result<(), SwitchError> {
+        if state.has_pending() {
+            return Err(SwitchError::PendingWork);
+        }
         if state.cycle < self.cycle {
             self.at_boundary()?;
             state.check_order(&self.order)?;
@@ -498,6 +544,9 @@ impl Engine {
 
     fn load(&mut self, state: &EngineState, load: Load) -> Result<(), SwitchError> {
         self.at_boundary()?;
+        if state.has_pending() {
+            return Err(SwitchError::PendingWork);
+        }
         if state.cycle != self.cycle {
             return Err(SwitchError::Cycle {
                 state: state.cycle,

@@ -68,28 +68,51 @@
 //! every level, the inputs collected since the block began — belongs to the
 //! old kernels. The jobs keep the spectra they were begun with (shared with
 //! the form, [`std::sync::Arc`], so the old form comes back to the caller at
-//! once); the inputs collected so far are sealed at the swap as a job of
-//! their own with the old spectra, positions `[since, filled)` of the block,
-//! whose deadline is the block's (`S + 2B − 1`, at least `B` advances away);
-//! the inputs after the swap fill the rest of the block and go through the
-//! new spectra. The swap thus moves pointers, and its pending work is spread
-//! like any block's: for up to `2·B_max` cycles after it a level may carry
-//! two or three jobs at once. Each level has [`JOB_SLOTS`] job buffers; only
-//! a swap that finds them all taken (three `continue` swaps within about
-//! `2·B` cycles) completes the oldest job at once.
+//! once). The inputs collected so far stay in the block: each position of a
+//! level's block is marked with the configuration flown at its cycle (one of
+//! [`JOB_SLOTS`] entries per level, the form's spectra shared), and the
+//! block goes on collecting through the new form. At the block's end every
+//! configuration in it becomes a job of its own — the block's inputs at its
+//! positions, zero elsewhere, through its spectra — with the block's window
+//! and deadline. By linearity the jobs' sum is the block's exact
+//! contribution, `Σ_c Σ_{t ∈ c} F_{bB+t} · v_c[…]`, each input through the
+//! kernels flown at its cycle, and a configuration's positions need not be
+//! contiguous: switching back and forth between `A` and `B` every cycle
+//! leaves two jobs per block, whatever the spacing. So the swap moves
+//! pointers (O(levels)), and afterwards each level's window carries one job
+//! per configuration that flew in the block: the cycle's supply is the sum
+//! of their rates (two configurations: twice the level's steady rate, for
+//! one block's window), and no job is ever completed at once. Only a block
+//! that would hold more than [`JOB_SLOTS`] configurations seals the inputs
+//! of the one flown so far early (as a job whose window starts at the swap),
+//! and only if every job buffer is then taken is the earliest job completed
+//! at once.
+//!
+//! ## Exporting without a spike
 //!
 //! The work pending at an export is the engine's memory of recent inputs not
-//! yet in the rings: `export_state` completes it at once with the kernels it
-//! belongs to ([`Partitioned::flush`]: up to one block's work of every level,
-//! milliseconds on set (b): the `replay` switch's first step keeps that
-//! spike). Importing a state (`Replace`) drops the pending work; adding one
-//! (`Add`) keeps it.
+//! yet in the rings. [`crate::Engine::export_state`] completes it at once with
+//! the kernels it belongs to ([`Partitioned::flush`]: up to one block's work
+//! of every level, milliseconds on set (b)).
+//! [`crate::Engine::export_state_deferred`] (the `replay` switch's first step)
+//! copies it instead: the rings as they are, and per level the collected
+//! block with its configuration marks and every job with work left (inputs,
+//! spectra of the inputs, progress, and an `Arc` of the spectra it belongs
+//! to) into buffers of the [`crate::EngineState`] made beforehand — O(state),
+//! no allocation, and the engine flies on unchanged. Off the cycle thread
+//! [`crate::EngineState::complete_pending`] runs that copy to the end, each
+//! job through the same items as the engine would, into the exported
+//! partial answers (entry `k` for cycle `S + k`), so the state is exactly the
+//! one the flushing export gives (to rounding: the same operations). Importing a
+//! state (`Replace`) drops the pending work; adding one (`Add`) keeps it; a
+//! state still holding pending work is refused by both
+//! ([`crate::SwitchError::PendingWork`]).
 
 use std::sync::Arc;
 
 use crate::direct::DirectForm;
 use crate::fft::{multiply_add, Complex64, RealFft};
-use crate::switch::{PartialAnswers, SwitchError};
+use crate::switch::{PartialAnswers, PendingWork, SwitchError};
 use crate::{EngineSpec, Kernels, Load, PairKernel, Strategy};
 
 /// One level of a [`Layout`]: segments of `block` taps from tap `offset` on.
@@ -335,15 +358,20 @@ impl PartitionedForm {
     }
 }
 
-/// Job buffers per level (module doc): the block in progress, and blocks cut
-/// short by `continue` swaps whose work is still pending.
-pub const JOB_SLOTS: usize = 3;
+/// Configurations per block of a level whose inputs wait for the block's
+/// end without a spike (module doc), and job buffers per level (a job per
+/// configuration of the last complete block).
+pub const JOB_SLOTS: usize = 4;
+
+/// The owner mark of a position already sealed (its inputs are in a job).
+const SEALED: u8 = u8::MAX;
 
 /// Supply per cycle over the rates the jobs reserve: the margin that lets
 /// earliest-deadline-first finish before the deadlines despite whole items.
 const SUPPLY_MARGIN: f64 = 1.05;
 
 /// One block's work (module doc), in a buffer of its level.
+#[derive(Clone)]
 struct Job {
     /// The spectra it computes with; `None`: the slot is free. Kept until
     /// the deadline even when every item is done (the job's reserved rate
@@ -383,6 +411,19 @@ impl Job {
         }
     }
 
+    /// Makes this buffer (of the same level) a copy of `other`, without
+    /// allocating: every field (the destructuring lists them all, so a new
+    /// field must be copied here too).
+    fn copy_from(&mut self, other: &Job) {
+        let Job { kernels, work, from, to, x, sum, start, deadline, done, rate } = other;
+        self.kernels.clone_from(kernels);
+        self.work.copy_from_slice(work);
+        self.x.copy_from_slice(x);
+        self.sum.copy_from_slice(sum);
+        (self.from, self.to, self.start, self.deadline, self.done, self.rate) =
+            (*from, *to, *start, *deadline, *done, *rate);
+    }
+
     /// The cost of the next item, if any is left.
     fn next_cost(&self) -> Option<f64> {
         let k = self.kernels.as_ref()?;
@@ -391,33 +432,40 @@ impl Job {
 }
 
 /// The running state of one level (shaped by its [`Level`] alone).
+#[derive(Clone)]
 struct LevelState {
     level: Level,
     fft: RealFft,
-    /// The block being collected, `B` per input: positions `since..filled`
-    /// hold inputs still to go through the flown form's spectra.
+    /// The block being collected, `B` per input.
     collect: Vec<f64>,
     /// Inputs in `collect` (its position in the block).
     filled: usize,
-    /// The first position of the flown form's inputs (after a swap or an
-    /// export within the block, the earlier ones are sealed already).
-    since: usize,
+    /// The configurations whose inputs the block holds (module doc):
+    /// position `t < filled` belongs to `forms[owner[t]]`, or is [`SEALED`].
+    forms: Vec<Option<Arc<LevelKernels>>>,
+    owner: Vec<u8>,
+    /// The entry of `forms` flown now.
+    flown: usize,
     /// Transform scratch, `2B`.
     real: Vec<f64>,
     jobs: Vec<Job>,
 }
 
 impl LevelState {
-    fn new(level: Level, m: usize) -> LevelState {
+    fn new(level: Level, m: usize, kernels: &Arc<LevelKernels>, slots: usize) -> LevelState {
         let b = level.block;
+        let mut forms = vec![None; JOB_SLOTS];
+        forms[0] = Some(kernels.clone());
         LevelState {
             level,
             fft: RealFft::new(2 * b),
             collect: vec![0.0; m * b],
             filled: 0,
-            since: 0,
+            forms,
+            owner: vec![SEALED; b],
+            flown: 0,
             real: vec![0.0; 2 * b],
-            jobs: (0..JOB_SLOTS).map(|_| Job::new(m, b)).collect(),
+            jobs: (0..slots).map(|_| Job::new(m, b)).collect(),
         }
     }
 
@@ -462,47 +510,178 @@ impl LevelState {
         }
     }
 
-    /// Seals positions `since..filled` of the collected block (whose first
-    /// cycle is `now − filled`) as a job with `kernels`, its first advance
-    /// being into cycle `first_step`. Takes a free slot; with none, completes
-    /// the job of the earliest deadline at once and takes its slot.
-    fn seal(
-        &mut self,
-        kernels: &Arc<LevelKernels>,
-        now: u64,
-        first_step: u64,
-        rings: &mut PartialAnswers,
-        heads: &[usize],
-    ) {
-        let (from, to) = (self.since, self.filled);
-        self.since = self.filled;
-        if from == to || kernels.items.is_empty() {
-            return;
-        }
-        // A free slot, else one whose work is done (it gives up the rest of
-        // its window), else the earliest deadline's, completed now.
+    /// A job buffer for a new job: a free one, else one whose work is done
+    /// (it gives up the rest of its window), else the earliest deadline's,
+    /// completed now (only with more than [`JOB_SLOTS`] configurations in
+    /// one block: module doc).
+    fn take_slot(&mut self, rings: &mut PartialAnswers, heads: &[usize], now: u64) -> usize {
         let free = self.jobs.iter().position(|job| job.kernels.is_none());
-        let j = match free.or_else(|| self.jobs.iter().position(|job| job.next_cost().is_none())) {
+        match free.or_else(|| self.jobs.iter().position(|job| job.next_cost().is_none())) {
             Some(j) => j,
             None => {
                 let j = (0..self.jobs.len()).min_by_key(|&j| self.jobs[j].deadline).unwrap_or(0);
                 self.complete(j, rings, heads, now);
                 j
             }
-        };
-        let start = now - to as u64;
-        let deadline = start + self.level.offset as u64 - 1;
+        }
+    }
+
+    /// Seals the positions of the collected block (whose first cycle is
+    /// `now − filled`) that belong to `forms[f]` as a job with its spectra,
+    /// the other positions zero, its first advance being into cycle
+    /// `first_step`; they are marked sealed.
+    fn seal_form(&mut self, f: usize, now: u64, first_step: u64, rings: &mut PartialAnswers, heads: &[usize]) {
+        let filled = self.filled;
+        let Some(kernels) = self.forms[f].clone() else { return };
+        let own = f as u8;
+        let Some(from) = self.owner[..filled].iter().position(|&o| o == own) else { return };
+        let to = filled - self.owner[..filled].iter().rev().position(|&o| o == own).unwrap_or(0);
+        if kernels.items.is_empty() {
+            self.owner[from..to].iter_mut().filter(|o| **o == own).for_each(|o| *o = SEALED);
+            return;
+        }
+        let j = self.take_slot(rings, heads, now);
+        let b = self.level.block;
         let job = &mut self.jobs[j];
-        std::mem::swap(&mut self.collect, &mut job.work);
+        if from == 0 && to == b && self.owner.iter().all(|&o| o == own) {
+            // The whole block (steady flight): the buffers change places.
+            std::mem::swap(&mut self.collect, &mut job.work);
+        } else {
+            for (dst, src) in job.work.chunks_exact_mut(b).zip(self.collect.chunks_exact(b)) {
+                for t in from..to {
+                    dst[t] = if self.owner[t] == own { src[t] } else { 0.0 };
+                }
+            }
+        }
+        self.owner[from..to].iter_mut().filter(|o| **o == own).for_each(|o| *o = SEALED);
+        let start = now - filled as u64;
+        let deadline = start + self.level.offset as u64 - 1;
         job.kernels = Some(kernels.clone());
         (job.from, job.to, job.start, job.deadline, job.done) = (from, to, start, deadline, 0);
         job.rate = kernels.total() / (deadline + 1 - first_step) as f64;
     }
 
+    /// Seals the inputs of every configuration in the block (module doc).
+    fn seal_all(&mut self, now: u64, first_step: u64, rings: &mut PartialAnswers, heads: &[usize]) {
+        for f in 0..self.forms.len() {
+            self.seal_form(f, now, first_step, rings, heads);
+        }
+    }
+
+    /// Records this cycle's inputs `f` in the block, for the flown form.
+    fn collect(&mut self, f: &[f64]) {
+        let b = self.level.block;
+        for (j, &x) in f.iter().enumerate() {
+            self.collect[j * b + self.filled] = x;
+        }
+        self.owner[self.filled] = self.flown as u8;
+        self.filled += 1;
+    }
+
+    /// The block is complete (at the advance into cycle `now`): a job per
+    /// configuration in it, every one with the block's window; the next
+    /// block starts with the flown form alone.
+    fn end_block(&mut self, now: u64, rings: &mut PartialAnswers, heads: &[usize]) {
+        self.seal_all(now, now, rings, heads);
+        self.filled = 0;
+        if self.flown != 0 {
+            self.forms.swap(0, self.flown);
+            self.flown = 0;
+        }
+        self.forms[1..].iter_mut().for_each(|k| *k = None);
+    }
+
+    /// Makes `kernels` the flown form from the next input on: its entry of
+    /// `forms` if it has one, else a free one; with every entry taken, the
+    /// inputs of the form flown so far are sealed now, as a job whose window
+    /// starts at the swap, and its entry taken.
+    fn fly(&mut self, kernels: &Arc<LevelKernels>, now: u64, rings: &mut PartialAnswers, heads: &[usize]) {
+        let same = |k: &Option<Arc<LevelKernels>>| k.as_ref().is_some_and(|k| Arc::ptr_eq(k, kernels));
+        let idle = |l: &LevelState, f: usize| l.forms[f].is_none() || !l.owner[..l.filled].contains(&(f as u8));
+        let f = match self.forms.iter().position(same) {
+            Some(f) => f,
+            None => {
+                let f = (0..self.forms.len()).find(|&f| idle(self, f)).unwrap_or_else(|| {
+                    self.seal_form(self.flown, now, now + 1, rings, heads);
+                    self.flown
+                });
+                self.forms[f] = Some(kernels.clone());
+                f
+            }
+        };
+        self.flown = f;
+    }
+
     /// Forgets the pending work and the collected inputs.
     fn drop_pending(&mut self) {
-        self.since = self.filled;
+        self.owner.iter_mut().for_each(|o| *o = SEALED);
         self.jobs.iter_mut().for_each(|j| j.kernels = None);
+    }
+
+    /// Makes this level (of the same shape, with at least `2·JOB_SLOTS` job
+    /// buffers) a copy of `other`'s pending work: its collected block and
+    /// its jobs with work left. No allocation.
+    fn copy_pending(&mut self, other: &LevelState) {
+        self.collect.copy_from_slice(&other.collect);
+        self.owner.copy_from_slice(&other.owner);
+        (self.filled, self.flown) = (other.filled, other.flown);
+        for (dst, src) in self.forms.iter_mut().zip(&other.forms) {
+            dst.clone_from(src);
+        }
+        let mut k = 0;
+        for job in other.jobs.iter().filter(|j| j.next_cost().is_some()) {
+            self.jobs[k].copy_from(job);
+            k += 1;
+        }
+        self.jobs[k..].iter_mut().for_each(|j| j.kernels = None);
+    }
+
+    /// Completes a copy made by [`LevelState::copy_pending`] into the partial
+    /// answers `pa` of the boundary `now` (in future-cycle order), and lets
+    /// go of every spectrum.
+    fn complete_copy(&mut self, now: u64, pa: &mut PartialAnswers, heads: &[usize]) {
+        self.seal_all(now, now + 1, pa, heads);
+        for j in 0..self.jobs.len() {
+            self.complete(j, pa, heads, now);
+            self.jobs[j].kernels = None;
+        }
+        self.forms.iter_mut().for_each(|k| *k = None);
+    }
+}
+
+/// A copy of a partitioned strategy's pending work at a deferred export
+/// (module doc): every level's collected block and jobs with work left,
+/// with the spectra they belong to.
+#[derive(Clone)]
+pub(crate) struct Pending {
+    /// The boundary of the export (the cycle of entry 0 of the partial answers).
+    now: u64,
+    levels: Vec<LevelState>,
+    /// Zeros, one per output: the exported partial answers start at entry 0.
+    heads: Vec<usize>,
+    /// It holds work not yet added.
+    pub(crate) active: bool,
+}
+
+impl Pending {
+    /// Made by `pending_buffer` of a strategy with these levels.
+    fn fits(&self, levels: &[LevelState]) -> bool {
+        self.levels.len() == levels.len()
+            && self.levels.iter().zip(levels).all(|(a, b)| {
+                a.level == b.level && a.collect.len() == b.collect.len() && a.jobs.len() >= 2 * JOB_SLOTS
+            })
+    }
+
+    /// Adds the pending work into `pa` (the exported partial answers) and
+    /// lets go of its spectra. No allocation; the work of up to a block of
+    /// every level, so off the cycle thread.
+    pub(crate) fn complete(&mut self, pa: &mut PartialAnswers) {
+        if self.active {
+            for level in &mut self.levels {
+                level.complete_copy(self.now, pa, &self.heads);
+            }
+            self.active = false;
+        }
     }
 }
 
@@ -551,23 +730,41 @@ impl Partitioned {
             tail: None,
         });
         let head = std::mem::replace(&mut form.head, placeholder);
-        let levels = form.layout.levels.iter().map(|&l| LevelState::new(l, m)).collect();
+        let levels =
+            form.layout.levels.iter().zip(&form.levels).map(|(&l, k)| LevelState::new(l, m, k, JOB_SLOTS)).collect();
         let max_item = form.max_item;
         Partitioned { direct: DirectForm::from_kernels(head), form, levels, cycle: 0, credit: 0.0, max_item }
     }
 
     /// Completes all pending block work, each job with its own kernels, and
-    /// the inputs collected so far with the flown ones (module doc).
+    /// the inputs collected so far with theirs (module doc).
     pub fn flush(&mut self) {
         let now = self.cycle;
         let (rings, heads) = self.direct.rings_mut();
-        for (s, k) in self.levels.iter_mut().zip(&self.form.levels) {
-            s.seal(k, now, now + 1, rings, heads);
+        for s in &mut self.levels {
+            s.seal_all(now, now + 1, rings, heads);
             for j in 0..s.jobs.len() {
                 s.complete(j, rings, heads, now);
             }
         }
         self.direct.gather_next();
+    }
+
+    /// A buffer for the deferred export (allocates: make it
+    /// before flying).
+    fn pending_copy(&self) -> Pending {
+        let m = self.form.kernels.n_inputs;
+        let levels = self
+            .levels
+            .iter()
+            .zip(&self.form.levels)
+            .map(|(s, k)| {
+                let mut copy = LevelState::new(s.level, m, k, 2 * JOB_SLOTS);
+                copy.forms[0] = None;
+                copy
+            })
+            .collect();
+        Pending { now: 0, levels, heads: vec![0; self.form.kernels.n_outputs()], active: false }
     }
 
     /// The form flown.
@@ -638,17 +835,12 @@ impl Strategy for Partitioned {
         let now = self.cycle + 1;
         let f = self.direct.inputs();
         for s in &mut self.levels {
-            let b = s.level.block;
-            for (j, &x) in f.iter().enumerate() {
-                s.collect[j * b + s.filled] = x;
-            }
-            s.filled += 1;
+            s.collect(f);
         }
         let (rings, heads) = self.direct.rings_mut();
-        for (s, k) in self.levels.iter_mut().zip(&self.form.levels) {
+        for s in &mut self.levels {
             if s.filled == s.level.block {
-                s.seal(k, now, now, rings, heads);
-                (s.filled, s.since) = (0, 0);
+                s.end_block(now, rings, heads);
             }
         }
         self.schedule(now);
@@ -659,8 +851,8 @@ impl Strategy for Partitioned {
     fn reset(&mut self) {
         self.direct.reset();
         for s in &mut self.levels {
-            (s.filled, s.since) = (0, 0);
             s.drop_pending();
+            s.filled = 0;
         }
         self.cycle = 0;
         self.credit = 0.0;
@@ -679,11 +871,11 @@ impl Strategy for Partitioned {
         Err(SwitchError::NeedsForm { strategy: self.name() })
     }
 
-    /// The `continue` swap without a spike (module doc): the inputs collected
-    /// in every level are sealed as jobs with the flown spectra, which they
-    /// share with the form given back. Keep that form (a library does) until
-    /// its jobs are done, about `2·B_max` cycles: should the caller drop it
-    /// before, the last job frees it on the cycle thread.
+    /// The `continue` swap without a spike (module doc): every level's block
+    /// goes on collecting, its inputs so far marked as the old form's, whose
+    /// spectra it shares with the form given back. Keep that form (a library
+    /// does) until its jobs are done, about `2·B_max` cycles: should the
+    /// caller drop it before, the last job frees it on the cycle thread.
     fn swap_form(&mut self, form: &mut crate::Form) -> Result<(), SwitchError> {
         let crate::Form::Partitioned(other) = form else {
             return Err(SwitchError::FormDiffers { engine: self.name(), other: form.strategy_name() });
@@ -694,8 +886,8 @@ impl Strategy for Partitioned {
         }
         let now = self.cycle;
         let (rings, heads) = self.direct.rings_mut();
-        for (s, k) in self.levels.iter_mut().zip(&self.form.levels) {
-            s.seal(k, now, now + 1, rings, heads);
+        for (s, k) in self.levels.iter_mut().zip(&other.levels) {
+            s.fly(k, now, rings, heads);
         }
         self.direct.swap_kernels(&mut other.head)?;
         self.max_item = self.max_item.max(other.max_item);
@@ -709,6 +901,28 @@ impl Strategy for Partitioned {
     fn export_partial_answers(&mut self, pa: &mut PartialAnswers) -> Result<(), SwitchError> {
         self.direct.rings_mut().0.check_shape(pa.capacity())?;
         self.flush();
+        self.direct.export_partial_answers(pa)
+    }
+
+    fn pending_buffer(&self) -> PendingWork {
+        PendingWork { partitioned: Some(Box::new(self.pending_copy())) }
+    }
+
+    /// The rings as they are, and a copy of the pending work (module doc);
+    /// into a buffer not made by this strategy's `pending_buffer`, the
+    /// pending work is completed first, as by `export_partial_answers`.
+    fn export_deferred(&mut self, pa: &mut PartialAnswers, pending: &mut PendingWork) -> Result<(), SwitchError> {
+        self.direct.rings_mut().0.check_shape(pa.capacity())?;
+        pending.deactivate();
+        match pending.partitioned.as_deref_mut().filter(|p| p.fits(&self.levels)) {
+            Some(copy) => {
+                for (dst, src) in copy.levels.iter_mut().zip(&self.levels) {
+                    dst.copy_pending(src);
+                }
+                (copy.now, copy.active) = (self.cycle, true);
+            }
+            None => self.flush(),
+        }
         self.direct.export_partial_answers(pa)
     }
 

@@ -140,6 +140,11 @@ pub enum SwitchError {
     )]
     TailBankDiffers,
     #[error(
+        "the state holds block work still to be done (exported by export_state_deferred); complete it off the \
+         cycle thread with EngineState::complete_pending first"
+    )]
+    PendingWork,
+    #[error(
         "the kernels have a modal tail but the input history does not keep its states; make the history with \
          InputHistory::with_tails for this library"
     )]
@@ -228,6 +233,56 @@ pub struct EngineState {
     /// The slow states of every slot of the library's modal tails
     /// ([`crate::bank`]; empty without tails).
     pub tail: TailStates,
+    /// Block work the strategy had not yet added into the partial answers
+    /// at a deferred export ([`crate::Engine::export_state_deferred`]), and
+    /// the buffer for it.
+    pub(crate) pending: PendingWork,
+}
+
+/// The work a strategy had deferred at an export, not yet in the partial
+/// answers: a copy of its description (the inputs, the progress, and the
+/// kernels they belong to, shared), sized when the state was made
+/// ([`crate::Engine::zeroed_state`]) so that the export allocates nothing
+/// (see [`crate::partitioned`] and [`crate::split`]). Completed off the cycle
+/// thread by [`EngineState::complete_pending`].
+#[derive(Clone, Default)]
+pub struct PendingWork {
+    pub(crate) partitioned: Option<Box<crate::partitioned::Pending>>,
+}
+
+impl PendingWork {
+    /// It holds work not yet added into the partial answers.
+    pub fn is_active(&self) -> bool {
+        self.partitioned.as_ref().is_some_and(|p| p.active)
+    }
+
+    /// Forgets the work (the buffers stay).
+    pub(crate) fn deactivate(&mut self) {
+        if let Some(p) = &mut self.partitioned {
+            p.active = false;
+        }
+    }
+
+    /// Adds the work into `pa`, the partial answers exported with it.
+    fn complete(&mut self, pa: &mut PartialAnswers) {
+        if let Some(p) = &mut self.partitioned {
+            p.complete(pa);
+        }
+    }
+}
+
+impl std::fmt::Debug for PendingWork {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PendingWork").field("active", &self.is_active()).finish()
+    }
+}
+
+/// Two states compare equal only when neither holds pending work (compare
+/// completed states: [`EngineState::complete_pending`]).
+impl PartialEq for PendingWork {
+    fn eq(&self, other: &PendingWork) -> bool {
+        !self.is_active() && !other.is_active()
+    }
 }
 
 impl EngineState {
@@ -239,7 +294,24 @@ impl EngineState {
             partial_answers: PartialAnswers::zeroed(&kernels.capacity),
             integrators: vec![[0.0; MAX_ORDER]; kernels.order.len()],
             tail: TailStates::zeroed(kernels.tail.as_ref().map(|t| t.bank.clone())),
+            pending: PendingWork::default(),
         }
+    }
+
+    /// The state holds block work not yet in its partial answers (a
+    /// deferred export, [`crate::Engine::export_state_deferred`]).
+    pub fn has_pending(&self) -> bool {
+        self.pending.is_active()
+    }
+
+    /// Completes the pending work of a deferred export: each pending block
+    /// through the kernels it belongs to, added into the partial answers,
+    /// exactly as the engine adds it in the cycles after the export. The
+    /// state is then what [`crate::Engine::export_state`] would have given.
+    /// No allocation, but up to a block's transforms of every level: run it
+    /// off the cycle thread.
+    pub fn complete_pending(&mut self) {
+        self.pending.complete(&mut self.partial_answers);
     }
 
     /// Integration order of each output.
@@ -266,8 +338,10 @@ impl EngineState {
     /// Carries the state `cycles` cycles on with every input zero: each
     /// output's stored form is its next partial answer, which the integrators
     /// absorb, and the ring shifts. O(capacity) whatever `cycles` (the
-    /// integrators' run after the ring empties is in closed form). No allocation.
+    /// integrators' run after the ring empties is in closed form). No
+    /// allocation. Pending work is completed first ([`EngineState::complete_pending`]).
     pub fn advance_free(&mut self, cycles: u64) {
+        self.complete_pending();
         for i in 0..self.order.len() {
             let r = self.order[i] as usize;
             let run = self.partial_answers.output_mut(i);
@@ -287,8 +361,16 @@ impl EngineState {
         self.cycle += cycles;
     }
 
-    /// `self −= other`, both for the same cycle and shape (a replay correction).
+    /// `self −= other`, both for the same cycle and shape (a replay
+    /// correction). Pending work of either is completed first (`other`'s in
+    /// a copy: this allocates; off the cycle thread).
     pub fn subtract(&mut self, other: &EngineState) -> Result<(), SwitchError> {
+        self.complete_pending();
+        if other.has_pending() {
+            let mut completed = other.clone();
+            completed.complete_pending();
+            return self.subtract(&completed);
+        }
         if self.cycle != other.cycle {
             return Err(SwitchError::Cycle {
                 state: other.cycle,

@@ -161,6 +161,29 @@ fn cycle_loop_and_switches_allocate_nothing() {
         }
     });
     assert_eq!(switched, 0, "partitioned switching allocated");
+
+    // Switches 1, 2, 3, … cycles apart (several configurations in one block
+    // of every level) and deferred exports (the `replay` switch's first step).
+    let mut deferred = engine.zeroed_state();
+    let switched = allocations_in(|| {
+        let mut next = 0;
+        for n in 0..300 {
+            if n == next {
+                engine.switch_form(&mut other_form).unwrap();
+                next += 1 + n % 4;
+            }
+            if n % 7 == 0 {
+                engine.export_state_deferred(&mut deferred).unwrap();
+            }
+            let mut out = [0.0; 3];
+            engine.respond(&input(n), &mut out);
+            engine.advance();
+        }
+    });
+    assert_eq!(switched, 0, "partitioned rapid switching and deferred exports allocated");
+    // Completing the deferred work (off the cycle thread) allocates nothing either.
+    assert!(deferred.has_pending());
+    assert_eq!(allocations_in(|| deferred.complete_pending()), 0, "completing the pending work allocated");
     // The counter does count: making a state allocates.
     assert!(allocations_in(|| drop(EngineState::zeroed(&other))) > 0);
     modal_tails_and_their_switches_allocate_nothing();
@@ -206,12 +229,17 @@ fn modal_tails_and_their_switches_allocate_nothing() {
         let mut history = InputHistory::with_tails(3, 100, forms[0].kernels());
         let mut state = engine.zeroed_state();
         let mut correction = engine.zeroed_state();
+        let mut deferred = engine.zeroed_state();
         steady_cycles(&mut engine, 0, 50);
         let switched = allocations_in(|| {
             for n in 0..300 {
                 history.push(&input(n));
-                if n % 4 == 0 {
+                // Every 4th cycle, and every cycle for a while.
+                if n % 4 == 0 || (100..120).contains(&n) {
                     engine.switch_form(&mut forms[n % 8 / 4]).unwrap();
+                }
+                if n % 6 == 0 {
+                    engine.export_state_deferred(&mut deferred).unwrap();
                 }
                 engine.export_state(&mut state).unwrap();
                 if n % 5 == 0 {

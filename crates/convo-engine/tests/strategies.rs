@@ -126,6 +126,98 @@ proptest! {
         }
     }
 
+    /// `continue` switches 1, 2, 3, … cycles apart (several configurations
+    /// pending in one block), then a `replay` with the deferred export (the
+    /// pending work copied, completed off the cycle thread): `continue`
+    /// until the correction (every input through the kernels flown at its
+    /// cycle), then the new configuration as if flown from the start.
+    #[test]
+    fn rapid_switches_then_a_deferred_replay_for_every_strategy(
+        (a, b, x, s, n) in arb_pair((50, 70), 2, 40..140, 100),
+        gaps in proptest::collection::vec(1usize..5, 1..12),
+    ) {
+        // Switches before the replay's boundary s, the last one leaving `a` flown.
+        let mut at: Vec<usize> = gaps.iter().scan(0, |t, g| { *t += g; Some(*t) }).filter(|&t| t < s).collect();
+        if at.len() % 2 == 1 {
+            at.pop();
+        }
+        for kind in kinds() {
+            let forms = Form::for_configurations(&[a.clone(), b.clone()], kind).unwrap();
+            let window = forms[0].kernels().capacity().iter().copied().max().unwrap() + 140;
+            let mut engine = Engine::from_form(forms[0].clone());
+            let mut other = forms[1].clone();
+            let mut history = InputHistory::new(x[0].len(), window);
+            let mut exported = engine.zeroed_state();
+            let mut got = Vec::new();
+            let mut from = 0;
+            for &t in &at {
+                got.extend(fly(&mut engine, &x[from..t]));
+                engine.switch_form(&mut other).unwrap();
+                from = t;
+            }
+            got.extend(fly(&mut engine, &x[from..s]));
+            engine.export_state_deferred(&mut exported).unwrap();
+            // A state with work pending is refused on the cycle thread.
+            if exported.has_pending() {
+                prop_assert_eq!(engine.import_state(&exported), Err(convo_engine::SwitchError::PendingWork));
+            }
+            engine.switch_form(&mut other).unwrap();
+            got.extend(fly(&mut engine, &x[s..n]));
+            x[..n].iter().for_each(|f| history.push(f));
+            let mut delta = EngineState::replay_correction(forms[1].kernels(), &history, &exported).unwrap();
+            engine.add_state(&mut delta).unwrap();
+            got.extend(fly(&mut engine, &x[n..]));
+            let orders = engine.output_order().to_vec();
+            let specs = [a.raised_to(&orders).unwrap(), b.raised_to(&orders).unwrap()];
+            let mut switches = at.clone();
+            switches.push(s);
+            let config: Vec<usize> = (0..x.len()).map(|k| switches.iter().filter(|&&t| t <= k).count() % 2).collect();
+            let interim = reference_per_input(&specs, &config, &x);
+            prop_assert!(rel_err(&got[..n], &interim[..n]) < TOL, "{kind:?}, switches at {at:?}: continue until the correction");
+            let want = reference(&specs[1], &x);
+            prop_assert!(rel_err(&got[n..], &want[n..]) < TOL, "{kind:?}: error {}", rel_err(&got[n..], &want[n..]));
+        }
+    }
+
+    /// The deferred export, completed off the thread, is the export that
+    /// completes the work at once (and either, imported, flies on exactly).
+    #[test]
+    fn a_deferred_export_completed_is_the_complete_export(
+        (a, b, x, s, _n) in arb_pair((50, 70), 2, 20..140, 100),
+        gap in 1usize..6,
+    ) {
+        for kind in kinds() {
+            let forms = Form::for_configurations(&[a.clone(), b.clone()], kind).unwrap();
+            let t = s.saturating_sub(gap);
+            // Two engines through the same flight: a at first, b from cycle t on.
+            let mut engines = [Engine::from_form(forms[0].clone()), Engine::from_form(forms[0].clone())];
+            let mut states = [engines[0].zeroed_state(), engines[1].zeroed_state()];
+            for (e, state) in engines.iter_mut().zip(&mut states) {
+                fly(e, &x[..t]);
+                e.switch_form(&mut forms[1].clone()).unwrap();
+                fly(e, &x[t..s]);
+            }
+            engines[0].export_state(&mut states[0]).unwrap();
+            engines[1].export_state_deferred(&mut states[1]).unwrap();
+            states[1].complete_pending();
+            prop_assert!(!states[1].has_pending());
+            let scale = states[0].partial_answers.output(0).iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            for i in 0..a.n_outputs {
+                let (p, q) = (states[0].partial_answers.output(i), states[1].partial_answers.output(i));
+                let diff = p.iter().zip(q).fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+                prop_assert!(diff < 1e-12 * scale, "{kind:?}: output {i} differs by {diff}");
+            }
+            prop_assert_eq!(&states[0].integrators, &states[1].integrators);
+            // The completed state, imported into an engine flying b, flies on as the engine it came from.
+            let mut to = Engine::from_form(forms[1].clone());
+            fly(&mut to, &vec![vec![0.0; a.n_inputs]; s]);
+            to.import_state(&states[1]).unwrap();
+            let want = fly(&mut engines[1], &x[s..]);
+            let got = fly(&mut to, &x[s..]);
+            prop_assert!(rel_err(&got, &want) < TOL, "{kind:?}: error {}", rel_err(&got, &want));
+        }
+    }
+
     /// A state exported from one strategy, imported into another, flies on
     /// exactly: the partial answers mean the same in every strategy.
     #[test]
@@ -175,8 +267,9 @@ fn reference_per_input(specs: &[EngineSpec], config: &[usize], inputs: &[Vec<f64
 }
 
 /// A `continue` swap of the partitioned strategy does no block work on the
-/// cycle thread: the inputs collected and the jobs in progress are still
-/// pending after it (and are done within their blocks' deadlines).
+/// cycle thread: the jobs in progress are still pending after it, the
+/// inputs collected wait in their blocks (each becomes a job of the old
+/// form at its block's end), and all is done within the blocks' deadlines.
 #[test]
 fn a_partitioned_swap_leaves_its_pending_work_for_later_cycles() {
     use convo_engine::{Partitioned, Strategy};
@@ -205,8 +298,8 @@ fn a_partitioned_swap_leaves_its_pending_work_for_later_cycles() {
     }
     let before = strategy.pending_jobs();
     strategy.swap_form(&mut other).unwrap();
-    // Every level had inputs collected (45 is no multiple of 4): each is now a job of its own.
-    assert!(strategy.pending_jobs() >= before + 3, "{before} → {}", strategy.pending_jobs());
+    // No job was begun or completed: the collected inputs wait for their blocks' ends.
+    assert_eq!(strategy.pending_jobs(), before);
     for _ in 0..2 * 32 {
         strategy.respond(&[0.0, 0.0], &mut z);
         strategy.advance();

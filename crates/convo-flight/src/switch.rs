@@ -29,7 +29,12 @@
 //! At the boundary `s` the cycle exports the engine's state `X_s` into a
 //! preallocated state, switches to `B` with `continue`, and hands `X_s` to the
 //! *preparer* thread, which keeps the input history (the cycle streams every
-//! engine input to it). Off the cycle thread the preparer computes the state
+//! engine input to it). The export is deferred
+//! ([`Engine::export_state_deferred`]): block work a strategy has pending
+//! (the partitioned form's blocks, the split's coarse block) is copied into
+//! the state with the kernels it belongs to, not done; the preparer completes
+//! it ([`EngineState::complete_pending`]), so the switch cycle costs a copy of
+//! the state. Off the cycle thread the preparer computes the state
 //! `R_s` that `B` would have after every input before `s`
 //! ([`EngineState::replay`]) and the correction `Δ = R_s − X_s`. At the first
 //! boundary `n ≥ s` after it arrives the cycle adds `Δ`, carried from `s` to
@@ -525,7 +530,8 @@ impl Dynamics {
                     self.pending = Some(req);
                     return None;
                 };
-                if self.engine.export_state(&mut state).is_err() || !self.swap_kernels(req.config) {
+                // The pending block work is copied, not done: the preparer completes it.
+                if self.engine.export_state_deferred(&mut state).is_err() || !self.swap_kernels(req.config) {
                     self.spare_states.push(state);
                     self.counts.refused += 1;
                     return None;
@@ -647,7 +653,9 @@ impl Preparer {
             if at > self.history.cycles() {
                 return;
             }
-            let (config, x) = (*config, self.jobs.pop_front().expect("front").1);
+            let (config, mut x) = (*config, self.jobs.pop_front().expect("front").1);
+            // The block work the engine had pending at the export (deferred export).
+            x.complete_pending();
             let result =
                 EngineState::replay(self.library.kernels(config), &self.history).and_then(|mut r| {
                     r.subtract(&x)?;
