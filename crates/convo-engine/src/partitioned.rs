@@ -905,7 +905,7 @@ impl Strategy for Partitioned {
     }
 
     fn pending_buffer(&self) -> PendingWork {
-        PendingWork { partitioned: Some(Box::new(self.pending_copy())) }
+        PendingWork { partitioned: Some(Box::new(self.pending_copy())), ..PendingWork::default() }
     }
 
     /// The rings as they are, and a copy of the pending work (module doc);

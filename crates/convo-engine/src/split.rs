@@ -123,9 +123,11 @@
 //! relative to `Σ_j Σ_k |v_ij[k]|·F̂` of every output (the normalisation of
 //! the plan's rounding bound), is within the tolerance the user allows.
 
+use std::sync::Arc;
+
 use crate::direct::{fold_group, DirectForm, FUSE};
 use crate::form::Choice;
-use crate::switch::{PartialAnswers, SwitchError};
+use crate::switch::{PartialAnswers, PendingWork, SwitchError};
 use crate::{CostModel, EngineSpec, Kernels, Load, PairKernel, Plan, Strategy, StrategyKind};
 
 /// One split pair: its place in the whole kernels and in the coarse taps.
@@ -136,24 +138,32 @@ struct SplitPair {
     /// Its taps `v` in `kernels.taps[taps..taps + len]`.
     taps: usize,
     len: usize,
-    /// `a[D …]` in `coarse[coarse..coarse + len − H]`.
+    /// The block means of width `w` (`1 ≤ w ≤ n`), `a_w[H + w − 1 + t]`
+    /// for `t < len − H`, in `coarse[coarse + (w − 1)·(len − H)..][..len − H]`.
     coarse: usize,
 }
 
-/// A configuration prepared for the split strategy (module doc): the head
-/// kernels for the direct form, the block-averaged tails, and the bounds.
-#[derive(Clone, Debug)]
-pub struct SplitForm {
+/// What the split's slow part computes with: shared ([`Arc`]) by the form
+/// and the pieces still being folded with it after a swap or an export.
+#[derive(Debug)]
+struct SplitTail {
     kernels: Kernels,
-    head: Kernels,
     n: usize,
     h: usize,
     pairs: Vec<SplitPair>,
     /// The split pairs into output `i` are `pairs[by_output[i]..by_output[i + 1]]`.
     by_output: Vec<usize>,
     coarse: Vec<f64>,
-    /// Values of `d` folded per `advance`: `⌈(longest − H)/n⌉`.
-    run: usize,
+    /// The longest split pair's tail, `max(len) − H`.
+    longest: usize,
+}
+
+/// A configuration prepared for the split strategy (module doc): the head
+/// kernels for the direct form, the block-averaged tails, and the bounds.
+#[derive(Clone, Debug)]
+pub struct SplitForm {
+    tail: Arc<SplitTail>,
+    head: Kernels,
     steady: Vec<f64>,
     guaranteed: Vec<f64>,
 }
@@ -186,8 +196,7 @@ impl SplitForm {
         let (mut steady, mut guaranteed) = (vec![0.0; p], vec![0.0; p]);
         for slot in kernels.pairs.iter().filter(|s| is_split(s.output, s.len)) {
             let v = &kernels.taps[slot.start..slot.start + slot.len];
-            let a = block_means(v, n, h);
-            steady[slot.output] += steady_bound(v, &a, n, h);
+            steady[slot.output] += steady_bound(v, &block_means(v, n, n, h), n, h);
             guaranteed[slot.output] += variation_bound(v, n, h);
             pairs.push(SplitPair {
                 input: slot.input,
@@ -196,42 +205,34 @@ impl SplitForm {
                 len: slot.len,
                 coarse: coarse.len(),
             });
-            coarse.extend_from_slice(&a);
+            for w in 1..=n {
+                coarse.extend_from_slice(&block_means(v, w, n, h));
+            }
         }
         let by_output = (0..=p).map(|i| pairs.partition_point(|q| q.output < i)).collect();
         let longest = pairs.iter().map(|q| q.len - h).max().unwrap_or(0);
-        SplitForm {
-            kernels,
-            head: head_kernels,
-            n,
-            h,
-            pairs,
-            by_output,
-            coarse,
-            run: longest.div_ceil(n),
-            steady,
-            guaranteed,
-        }
+        let tail = Arc::new(SplitTail { kernels, n, h, pairs, by_output, coarse, longest });
+        SplitForm { tail, head: head_kernels, steady, guaranteed }
     }
 
     /// The stored-form kernels (whole).
     pub fn kernels(&self) -> &Kernels {
-        &self.kernels
+        &self.tail.kernels
     }
 
     /// Cycles per block `n`.
     pub fn n(&self) -> usize {
-        self.n
+        self.tail.n
     }
 
     /// Head taps `H` folded every cycle.
     pub fn head(&self) -> usize {
-        self.h
+        self.tail.h
     }
 
     /// Number of pairs split (the others are flown whole by the head).
     pub fn split_pairs(&self) -> usize {
-        self.pairs.len()
+        self.tail.pairs.len()
     }
 
     /// The guaranteed bound `B` per output on `|z̃ − z|` for inputs with
@@ -252,18 +253,15 @@ impl SplitForm {
 
     /// `min(F̂, (n − 1)·δ̂/2)`: what multiplies the kernel's part of the bound.
     fn input_factor(&self, max_input: f64, max_step: f64) -> f64 {
-        max_input.min((self.n - 1) as f64 / 2.0 * max_step)
+        max_input.min((self.tail.n - 1) as f64 / 2.0 * max_step)
     }
 
     /// Multiply-adds per cycle, mean: the head's taps of every pair, plus
     /// each split pair's seam and coarse taps over `n` (module doc).
     pub fn work_per_cycle(&self) -> f64 {
-        let n = self.n as f64;
+        let (n, h) = (self.tail.n, self.tail.h);
         self.head.total_taps() as f64
-            + self
-                .pairs
-                .iter()
-                .map(|q| ((self.n * (self.n - 1)) / 2 + q.len - self.h) as f64 / n)
+            + self.tail.pairs.iter().map(|q| ((n * (n - 1)) / 2 + q.len - h) as f64 / n as f64)
                 .sum::<f64>()
     }
 }
@@ -356,11 +354,13 @@ fn candidate(kernels: &Kernels, n: usize, head: usize, max_step: f64) -> (f64, f
     (mean, worst, bound, split)
 }
 
-/// `a[d] = (1/n) Σ_{r<n} v[d − r]` for `d = D … L + n − 2` (`D = H + n − 1`, `v[k ≥ L] = 0`).
-fn block_means(v: &[f64], n: usize, h: usize) -> Vec<f64> {
-    let d0 = h + n - 1;
-    (d0..v.len() + n - 1)
-        .map(|d| (0..n).map(|r| v.get(d - r).copied().unwrap_or(0.0)).sum::<f64>() / n as f64)
+/// `a_w[e] = (1/w) Σ_{s<w} v[e − s]` for `e = H + w − 1 … L + w − 2`
+/// (`v[k ≥ L] = 0`): `L − H` values; `w = n` is the block's `a[d]`, `d ≥ D`.
+fn block_means(v: &[f64], w: usize, n: usize, h: usize) -> Vec<f64> {
+    debug_assert!(w >= 1 && w <= n);
+    let e0 = h + w - 1;
+    (e0..v.len() + w - 1)
+        .map(|e| (0..w).map(|s| v.get(e - s).copied().unwrap_or(0.0)).sum::<f64>() / w as f64)
         .collect()
 }
 
@@ -382,11 +382,270 @@ fn variation_bound(v: &[f64], n: usize, h: usize) -> f64 {
     n as f64 / 2.0 * tv
 }
 
-/// A complete block being folded: the cycle of its first input, runs done.
-#[derive(Clone, Copy, Debug)]
+/// Runs over which a piece of a block is folded: `n` for a whole block
+/// (steady flight), `SPREAD·n` for a piece cut by a switch or an export, so
+/// that the extra pieces a switch makes add `1/SPREAD` of a block's work
+/// per cycle each (module doc).
+const SPREAD: usize = 8;
+
+/// A piece of a block being folded (module doc).
+#[derive(Clone)]
 struct Job {
+    /// The form it folds with; `None`: the buffer is free.
+    tail: Option<Arc<SplitTail>>,
+    /// The cycle of position 0 of its block.
     start: u64,
+    /// Its positions `r0 .. r0 + w` of the block.
+    r0: usize,
+    w: usize,
+    /// The block's inputs, `n` per input (its positions are its own).
+    f: Vec<f64>,
+    /// `S_j`: the sums of its inputs.
+    sums: Vec<f64>,
+    /// Runs of `run` coarse taps, and how many are done.
+    runs: usize,
+    run: usize,
     done: usize,
+}
+
+impl Job {
+    fn new(m: usize, n: usize) -> Job {
+        Job { tail: None, start: 0, r0: 0, w: 0, f: vec![0.0; m * n], sums: vec![0.0; m], runs: 0, run: 0, done: 0 }
+    }
+
+    /// Makes this buffer a copy of `other` (of the same shape) without
+    /// allocating; the destructuring lists every field.
+    fn copy_from(&mut self, other: &Job) {
+        let Job { tail, start, r0, w, f, sums, runs, run, done } = other;
+        self.tail.clone_from(tail);
+        self.f.copy_from_slice(f);
+        self.sums.copy_from_slice(sums);
+        (self.start, self.r0, self.w, self.runs, self.run, self.done) = (*start, *r0, *w, *runs, *run, *done);
+    }
+
+    /// Folds its next run (with the seam first) into the rings, whose heads
+    /// are at cycle `now`; frees the buffer after the last.
+    fn step(&mut self, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
+        let Some(tail) = self.tail.as_deref() else { return };
+        let (n, h) = (tail.n, tail.h);
+        let (r0, w, q) = (self.r0, self.w, self.done);
+        for (i, &head) in heads.iter().enumerate() {
+            let pairs = &tail.pairs[tail.by_output[i]..tail.by_output[i + 1]];
+            if pairs.is_empty() {
+                continue;
+            }
+            let ring = rings.output_mut(i);
+            let c = ring.len();
+            if q == 0 {
+                // The seam, exactly: T(d) = Σ_{r0 ≤ r ≤ d−H} F_r v[d − r], H + r0 ≤ d < H + r0 + w − 1.
+                for p in pairs {
+                    let v = &tail.kernels.taps[p.taps..p.taps + p.len];
+                    let f = &self.f[p.input * n..(p.input + 1) * n];
+                    for d in h + r0..h + r0 + w - 1 {
+                        let t: f64 = (r0..=d - h).map(|r| f[r] * v[d - r]).sum();
+                        ring[ahead_slot(head, self.start + d as u64 - now, c)] += t;
+                    }
+                }
+            }
+            // Run q of the coarse part: S_j · a_w[e], e = H + w − 1 + t, for cycle start + r0 + e.
+            let (from, to) = (q * self.run, (q + 1) * self.run);
+            let first = self.start + (r0 + h + w - 1 + from) as u64;
+            let ahead = (first - now) as usize;
+            if ahead < c {
+                fold_pairs(ring, (head + ahead) % c, pairs, |p| {
+                    let len = p.len - h;
+                    let a = &tail.coarse[p.coarse + (w - 1) * len..][..len];
+                    (&a[from.min(len)..to.min(len)], self.sums[p.input])
+                });
+            }
+        }
+        self.done += 1;
+        if self.done >= self.runs {
+            self.tail = None;
+        }
+    }
+
+    /// Folds every run left.
+    fn complete(&mut self, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
+        while self.tail.is_some() {
+            self.step(rings, heads, now);
+        }
+    }
+}
+
+/// The split's running work (module doc): the block being collected, cut
+/// into pieces by switches and exports, and the pieces being folded.
+#[derive(Clone)]
+struct Work {
+    n: usize,
+    /// The block being collected, `n` per input, and how many it holds.
+    collect: Vec<f64>,
+    filled: usize,
+    /// Piece `k` of the block starts at position `bounds[k]` and folds with
+    /// `pieces[k]` (`None` once sealed); `npieces` pieces so far.
+    bounds: Vec<usize>,
+    pieces: Vec<Option<Arc<SplitTail>>>,
+    npieces: usize,
+    /// The piece taking the inputs; `None`: the next input begins one.
+    current: Option<usize>,
+    /// The form flown.
+    flown: Option<Arc<SplitTail>>,
+    jobs: Vec<Job>,
+}
+
+impl Work {
+    fn new(m: usize, n: usize, flown: Option<Arc<SplitTail>>) -> Work {
+        Work {
+            n,
+            collect: vec![0.0; m * n],
+            filled: 0,
+            bounds: vec![0; n],
+            pieces: vec![None; n],
+            npieces: 0,
+            current: None,
+            flown,
+            // The steady job, and up to SPREAD blocks of pieces, each up to n.
+            jobs: (0..(SPREAD + 1) * n + 1).map(|_| Job::new(m, n)).collect(),
+        }
+    }
+
+    /// Records this cycle's inputs in the block, for the flown form.
+    fn collect(&mut self, f: &[f64]) {
+        let k = match self.current {
+            Some(k) => k,
+            None => {
+                let k = self.npieces;
+                self.pieces[k].clone_from(&self.flown);
+                self.bounds[k] = self.filled;
+                self.npieces += 1;
+                self.current = Some(k);
+                k
+            }
+        };
+        debug_assert!(self.pieces[k].is_some());
+        for (j, &x) in f.iter().enumerate() {
+            self.collect[j * self.n + self.filled] = x;
+        }
+        self.filled += 1;
+    }
+
+    /// From the next input on, the block's inputs are a new piece flown by `tail`.
+    fn fly(&mut self, tail: &Arc<SplitTail>) {
+        self.flown = Some(tail.clone());
+        self.current = None;
+    }
+
+    /// Seals piece `k` (positions up to `filled`) as a job; its block began
+    /// at cycle `now − filled`. A free buffer is taken, else the oldest
+    /// job is completed now (only far beyond the spacing of switches a
+    /// buffer is sized for: module doc).
+    fn seal(&mut self, k: usize, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
+        let Some(tail) = self.pieces[k].take() else { return };
+        if self.current == Some(k) {
+            self.current = None;
+        }
+        let r0 = self.bounds[k];
+        let r1 = if k + 1 < self.npieces { self.bounds[k + 1] } else { self.filled };
+        if r1 == r0 || tail.pairs.is_empty() {
+            return;
+        }
+        let j = match self.jobs.iter().position(|j| j.tail.is_none()) {
+            Some(j) => j,
+            None => {
+                let j = (0..self.jobs.len()).min_by_key(|&j| self.jobs[j].start).unwrap_or(0);
+                self.jobs[j].complete(rings, heads, now);
+                j
+            }
+        };
+        let n = self.n;
+        let job = &mut self.jobs[j];
+        for ((dst, src), s) in job.f.chunks_exact_mut(n).zip(self.collect.chunks_exact(n)).zip(&mut job.sums) {
+            dst[r0..r1].copy_from_slice(&src[r0..r1]);
+            *s = src[r0..r1].iter().sum();
+        }
+        let w = r1 - r0;
+        job.runs = if w == n { n } else { SPREAD * n };
+        job.run = tail.longest.div_ceil(job.runs).max(1);
+        (job.start, job.r0, job.w, job.done) = (now - self.filled as u64, r0, w, 0);
+        job.tail = Some(tail);
+    }
+
+    /// Seals every piece of the block.
+    fn seal_all(&mut self, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
+        for k in 0..self.npieces {
+            self.seal(k, rings, heads, now);
+        }
+    }
+
+    /// After the advance into cycle `now`: a complete block becomes its
+    /// pieces' jobs, then every job folds its next run.
+    fn advance(&mut self, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
+        if self.filled == self.n {
+            self.seal_all(rings, heads, now);
+            (self.filled, self.npieces, self.current) = (0, 0, None);
+        }
+        for job in &mut self.jobs {
+            job.step(rings, heads, now);
+        }
+    }
+
+    /// Does all the pending work now: every piece of the block so far
+    /// sealed, every job folded to its end. The block goes on collecting.
+    fn complete(&mut self, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
+        self.seal_all(rings, heads, now);
+        for job in &mut self.jobs {
+            job.complete(rings, heads, now);
+        }
+    }
+
+    /// Makes this buffer (of the same shape) a copy of `other`. No allocation.
+    fn copy_from(&mut self, other: &Work) {
+        self.collect.copy_from_slice(&other.collect);
+        self.bounds.copy_from_slice(&other.bounds);
+        for (a, b) in self.pieces.iter_mut().zip(&other.pieces) {
+            a.clone_from(b);
+        }
+        for (a, b) in self.jobs.iter_mut().zip(&other.jobs) {
+            a.copy_from(b);
+        }
+        (self.filled, self.npieces, self.current) = (other.filled, other.npieces, other.current);
+        self.flown.clone_from(&other.flown);
+    }
+
+    fn fits(&self, other: &Work) -> bool {
+        self.n == other.n && self.collect.len() == other.collect.len() && self.jobs.len() == other.jobs.len()
+    }
+
+    /// Forgets the pending work and the inputs collected so far; the block
+    /// keeps its phase (its next input begins a piece).
+    fn drop_pending(&mut self) {
+        self.pieces.iter_mut().for_each(|p| *p = None);
+        self.current = None;
+        self.jobs.iter_mut().for_each(|j| j.tail = None);
+    }
+}
+
+/// A copy of a split strategy's pending work at a deferred export (module
+/// doc), completed off the cycle thread.
+#[derive(Clone)]
+pub(crate) struct Pending {
+    now: u64,
+    work: Work,
+    heads: Vec<usize>,
+    pub(crate) active: bool,
+}
+
+impl Pending {
+    /// Folds the pending work into `pa` (the exported partial answers,
+    /// entry `k` for cycle `now + k`) and lets go of the forms. No allocation.
+    pub(crate) fn complete(&mut self, pa: &mut PartialAnswers) {
+        if self.active {
+            self.work.complete(pa, &self.heads, self.now);
+            self.work.drop_pending();
+            (self.work.filled, self.work.npieces, self.work.flown) = (0, 0, None);
+            self.active = false;
+        }
+    }
 }
 
 /// The split strategy (module doc).
@@ -395,13 +654,7 @@ pub struct Split {
     /// The flown form; its `head` field holds the head kernels given back at
     /// the last swap (the flown head kernels are in `direct`).
     form: Box<SplitForm>,
-    /// The block being collected, `n` per input, and how many it holds.
-    collect: Vec<f64>,
-    filled: usize,
-    /// The block being folded, and its sums `S_j`.
-    work: Vec<f64>,
-    sums: Vec<f64>,
-    job: Option<Job>,
+    work: Work,
     /// Cycles advanced since reset: the cycle of the rings' heads.
     cycle: u64,
 }
@@ -409,26 +662,18 @@ pub struct Split {
 impl Split {
     /// The strategy around a prepared form.
     pub fn new(mut form: Box<SplitForm>) -> Split {
-        let m = form.kernels.n_inputs;
+        let kernels = &form.tail.kernels;
+        let m = kernels.n_inputs;
         let placeholder = Kernels::from_valid(&EngineSpec {
             n_inputs: m,
-            n_outputs: form.kernels.n_outputs(),
-            output_order: form.kernels.order.clone(),
+            n_outputs: kernels.n_outputs(),
+            output_order: kernels.order.clone(),
             pairs: Vec::new(),
             tail: None,
         });
         let head = std::mem::replace(&mut form.head, placeholder);
-        let n = form.n;
-        Split {
-            direct: DirectForm::from_kernels(head),
-            form,
-            collect: vec![0.0; m * n],
-            filled: 0,
-            work: vec![0.0; m * n],
-            sums: vec![0.0; m],
-            job: None,
-            cycle: 0,
-        }
+        let work = Work::new(m, form.tail.n, Some(form.tail.clone()));
+        Split { direct: DirectForm::from_kernels(head), form, work, cycle: 0 }
     }
 
     /// The form flown.
@@ -436,78 +681,12 @@ impl Split {
         &self.form
     }
 
-    /// Folds runs `job.done .. until` of the block being folded; the rings'
-    /// heads are at cycle `self.cycle`.
-    fn run(&mut self, until: usize) {
-        let Some(mut job) = self.job else { return };
-        let (form, now) = (&*self.form, self.cycle);
-        let (n, h) = (form.n, form.h);
-        let (rings, heads) = self.direct.rings_mut();
-        while job.done < until.min(n) {
-            let q = job.done;
-            for i in 0..form.n_outputs() {
-                let pairs = &form.pairs[form.by_output[i]..form.by_output[i + 1]];
-                if pairs.is_empty() {
-                    continue;
-                }
-                let ring = rings.output_mut(i);
-                let c = ring.len();
-                if q == 0 {
-                    // The seam, exactly: T(d) = Σ_{r ≤ d−H} F_r v[d − r], H ≤ d < H + n − 1.
-                    for p in pairs {
-                        let v = &form.kernels.taps[p.taps..p.taps + p.len];
-                        let f = &self.work[p.input * n..(p.input + 1) * n];
-                        for d in h..h + n - 1 {
-                            let t: f64 = (0..=d - h).map(|r| f[r] * v[d - r]).sum();
-                            ring[ahead_slot(heads[i], job.start + d as u64 - now, c)] += t;
-                        }
-                    }
-                }
-                // Run q of the coarse part: S_j · a[d] for d = D + q·run … D + (q+1)·run − 1.
-                let (from, to) = (q * form.run, (q + 1) * form.run);
-                let d = (h + n - 1 + from) as u64;
-                let ahead = (job.start + d - now) as usize;
-                if ahead < c {
-                    fold_pairs(ring, (heads[i] + ahead) % c, pairs, |p| {
-                        let len = p.len - h;
-                        (&form.coarse[p.coarse + from.min(len)..p.coarse + to.min(len)], self.sums[p.input])
-                    });
-                }
-            }
-            job.done += 1;
-        }
-        self.job = (job.done < n).then_some(job);
-    }
-
-    /// Completes the pending work with the kernels flown now (module doc):
-    /// the block being folded, then the incomplete block exactly; the next
-    /// block starts at this cycle.
+    /// Completes the pending work now (module doc): every piece of the
+    /// block so far and every piece being folded, each with its form.
     pub fn flush(&mut self) {
-        self.run(self.form.n);
-        let (form, filled) = (&*self.form, self.filled);
-        let (n, h) = (form.n, form.h);
         let (rings, heads) = self.direct.rings_mut();
-        for r in 0..filled {
-            // Input F_K, K = now − filled + r: taps v[H …] for cycles K + H …
-            let ahead = h + r - filled;
-            for (i, &head) in heads.iter().enumerate() {
-                let pairs = &form.pairs[form.by_output[i]..form.by_output[i + 1]];
-                let ring = rings.output_mut(i);
-                let c = ring.len();
-                fold_pairs(ring, (head + ahead) % c, pairs, |p| {
-                    (&form.kernels.taps[p.taps + h..p.taps + p.len], self.collect[p.input * n + r])
-                });
-            }
-        }
-        self.collect.iter_mut().for_each(|v| *v = 0.0);
-        self.filled = 0;
+        self.work.complete(rings, heads, self.cycle);
         self.direct.gather_next();
-    }
-
-    fn drop_pending(&mut self) {
-        self.collect.iter_mut().for_each(|v| *v = 0.0);
-        self.filled = 0;
-        self.job = None;
     }
 }
 
@@ -543,12 +722,6 @@ fn fold_pairs<'a>(
     fold_group(ring, head, &group[..k]);
 }
 
-impl SplitForm {
-    fn n_outputs(&self) -> usize {
-        self.kernels.n_outputs()
-    }
-}
-
 impl Strategy for Split {
     fn respond(&mut self, f: &[f64], z: &mut [f64]) {
         self.direct.respond(f, z);
@@ -557,30 +730,16 @@ impl Strategy for Split {
     fn advance(&mut self) {
         self.direct.fold_advance();
         self.cycle += 1;
-        let n = self.form.n;
-        for (j, &x) in self.direct.inputs().iter().enumerate() {
-            self.collect[j * n + self.filled] = x;
-        }
-        self.filled += 1;
-        if self.filled == n {
-            // The previous block's n runs are done by now (one per advance).
-            self.run(n);
-            std::mem::swap(&mut self.collect, &mut self.work);
-            for (s, block) in self.sums.iter_mut().zip(self.work.chunks_exact(n)) {
-                *s = block.iter().sum();
-            }
-            self.filled = 0;
-            self.job = Some(Job { start: self.cycle - n as u64, done: 0 });
-        }
-        if let Some(job) = self.job {
-            self.run(job.done + 1);
-        }
+        self.work.collect(self.direct.inputs());
+        let (rings, heads) = self.direct.rings_mut();
+        self.work.advance(rings, heads, self.cycle);
         self.direct.gather_next();
     }
 
     fn reset(&mut self) {
         self.direct.reset();
-        self.drop_pending();
+        self.work.drop_pending();
+        (self.work.filled, self.work.npieces) = (0, 0);
         self.cycle = 0;
     }
 
@@ -597,16 +756,19 @@ impl Strategy for Split {
         Err(SwitchError::NeedsForm { strategy: self.name() })
     }
 
+    /// The `continue` swap without a spike (module doc): the block goes on
+    /// collecting, its inputs so far a piece of the old form (shared with
+    /// the form given back), the next ones a piece of the new.
     fn swap_form(&mut self, form: &mut crate::Form) -> Result<(), SwitchError> {
         let crate::Form::Split(other) = form else {
             return Err(SwitchError::FormDiffers { engine: self.name(), other: form.strategy_name() });
         };
         self.direct.check_swap(&other.head)?;
-        if (other.n, other.h) != (self.form.n, self.form.h) {
+        if (other.tail.n, other.tail.h) != (self.form.tail.n, self.form.tail.h) {
             return Err(SwitchError::LayoutDiffers);
         }
-        self.flush();
         self.direct.swap_kernels(&mut other.head)?;
+        self.work.fly(&other.tail);
         std::mem::swap(&mut self.form, other);
         std::mem::swap(&mut self.form.head, &mut other.head);
         Ok(())
@@ -618,10 +780,35 @@ impl Strategy for Split {
         self.direct.export_partial_answers(pa)
     }
 
+    fn pending_buffer(&self) -> PendingWork {
+        let m = self.form.tail.kernels.n_inputs;
+        let work = Work::new(m, self.form.tail.n, None);
+        let heads = vec![0; self.form.tail.kernels.n_outputs()];
+        PendingWork { split: Some(Box::new(Pending { now: 0, work, heads, active: false })), ..PendingWork::default() }
+    }
+
+    /// The rings as they are, and a copy of the pending work; the block's
+    /// piece in progress is cut here, so the engine folds it as the copy
+    /// does (module doc). Into a buffer not made by `pending_buffer`, the
+    /// work is completed first, as by `export_partial_answers`.
+    fn export_deferred(&mut self, pa: &mut PartialAnswers, pending: &mut PendingWork) -> Result<(), SwitchError> {
+        self.direct.rings_mut().0.check_shape(pa.capacity())?;
+        pending.deactivate();
+        match pending.split.as_deref_mut().filter(|p| p.work.fits(&self.work)) {
+            Some(copy) => {
+                self.work.current = None;
+                copy.work.copy_from(&self.work);
+                (copy.now, copy.active) = (self.cycle, true);
+            }
+            None => self.flush(),
+        }
+        self.direct.export_partial_answers(pa)
+    }
+
     fn load_partial_answers(&mut self, pa: &PartialAnswers, load: Load) -> Result<(), SwitchError> {
         self.direct.rings_mut().0.check_shape(pa.capacity())?;
         if load == Load::Replace {
-            self.drop_pending();
+            self.work.drop_pending();
         }
         self.direct.load_partial_answers(pa, load)
     }

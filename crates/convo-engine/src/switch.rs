@@ -248,12 +248,13 @@ pub struct EngineState {
 #[derive(Clone, Default)]
 pub struct PendingWork {
     pub(crate) partitioned: Option<Box<crate::partitioned::Pending>>,
+    pub(crate) split: Option<Box<crate::split::Pending>>,
 }
 
 impl PendingWork {
     /// It holds work not yet added into the partial answers.
     pub fn is_active(&self) -> bool {
-        self.partitioned.as_ref().is_some_and(|p| p.active)
+        self.partitioned.as_ref().is_some_and(|p| p.active) || self.split.as_ref().is_some_and(|p| p.active)
     }
 
     /// Forgets the work (the buffers stay).
@@ -261,11 +262,17 @@ impl PendingWork {
         if let Some(p) = &mut self.partitioned {
             p.active = false;
         }
+        if let Some(p) = &mut self.split {
+            p.active = false;
+        }
     }
 
     /// Adds the work into `pa`, the partial answers exported with it.
     fn complete(&mut self, pa: &mut PartialAnswers) {
         if let Some(p) = &mut self.partitioned {
+            p.complete(pa);
+        }
+        if let Some(p) = &mut self.split {
             p.complete(pa);
         }
     }

@@ -292,4 +292,25 @@ fn split_cycle_loop_and_switches_allocate_nothing() {
         }
     });
     assert_eq!(switched, 0, "split switching allocated");
+
+    // Switches 1, 2, 3, … cycles apart (several pieces in one block) and deferred exports.
+    let mut deferred = engine.zeroed_state();
+    let switched = allocations_in(|| {
+        let mut next = 0;
+        for n in 0..300 {
+            if n == next {
+                engine.switch_form(&mut other_form).unwrap();
+                next += 1 + n % 4;
+            }
+            if n % 7 == 0 {
+                engine.export_state_deferred(&mut deferred).unwrap();
+            }
+            let mut out = [0.0; 3];
+            engine.respond(&input(n), &mut out);
+            engine.advance();
+        }
+    });
+    assert_eq!(switched, 0, "split rapid switching and deferred exports allocated");
+    assert!(deferred.has_pending());
+    assert_eq!(allocations_in(|| deferred.complete_pending()), 0, "completing the split's pending work allocated");
 }

@@ -264,7 +264,7 @@ fn an_exported_state_imported_into_another_split_engine_flies_on_identically() {
     let kind = StrategyKind::Split { n: 4, head: 10 };
     let mut first = Engine::with_kind(&a, kind).unwrap();
     let mut second = Engine::with_kind(&a, kind).unwrap();
-    let s = 97; // mid-block: the export completes the incomplete block exactly
+    let s = 97; // mid-block: the export completes the block's piece so far at once
     fly(&mut first, &x[..s]);
     let other: Vec<Vec<f64>> = x[..s].iter().map(|f| f.iter().map(|v| -0.5 * v).collect()).collect();
     fly(&mut second, &other);
@@ -360,5 +360,166 @@ fn the_planner_splits_only_within_the_allowed_error_and_keeps_its_bound() {
             .map(|p| p.taps.iter().map(|v| v.abs()).sum::<f64>())
             .sum();
         assert!(e <= bound * scale + ROUND, "output {i}: error {e} > {}", bound * scale);
+    }
+}
+
+/// `z_N` with input `F_K` through the kernels of `specs[config[K]]` (order 0): the sum written out.
+fn convolution_per_input(specs: &[EngineSpec], config: &[usize], x: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    (0..x.len())
+        .map(|nn| {
+            let mut z = vec![0.0; specs[0].n_outputs];
+            for (k, f) in x.iter().enumerate().take(nn + 1) {
+                for pair in &specs[config[k]].pairs {
+                    if let Some(w) = pair.taps.get(nn - k) {
+                        z[pair.output] += f[pair.input] * w;
+                    }
+                }
+            }
+            z
+        })
+        .collect()
+}
+
+/// Flies `x` switching (`continue`) before each cycle of `at`; returns the
+/// outputs and the configuration each input went through.
+fn fly_switching(forms: &mut Vec<Form>, at: &[usize], x: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<usize>) {
+    let mut other = forms.pop().unwrap();
+    let mut engine = Engine::from_form(forms.pop().unwrap());
+    let (mut got, mut from) = (Vec::new(), 0);
+    for &t in at {
+        got.extend(fly(&mut engine, &x[from..t]));
+        engine.switch_form(&mut other).unwrap();
+        from = t;
+    }
+    got.extend(fly(&mut engine, &x[from..]));
+    let config = (0..x.len()).map(|k| at.iter().filter(|&&t| t <= k).count() % 2).collect();
+    (got, config)
+}
+
+fn switch_cycles(gaps: &[usize], len: usize) -> Vec<usize> {
+    let mut at: Vec<usize> = gaps.iter().scan(0, |t, g| { *t += g; Some(*t) }).filter(|&t| t < len).collect();
+    at.dedup();
+    at
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// A switch cuts the block into pieces, each folded with its own form
+    /// by its own block mean: for inputs held over each piece (changing only
+    /// at block boundaries and switches, 1, 2, 3, … cycles apart) the split
+    /// is exact, every input through the kernels flown at its cycle.
+    #[test]
+    fn switches_cut_blocks_into_pieces_exact_for_inputs_held_over_each_piece(
+        (a, b, x, _s, _n) in common::arb_pair((60, 60), 0, 80..200, 100),
+        gaps in proptest::collection::vec(1usize..7, 1..16),
+        n in 2usize..6,
+        extra in 0usize..6,
+    ) {
+        let at = switch_cycles(&gaps, x.len());
+        // Inputs held from one event (block boundary or switch) to the next.
+        let mut held = x.clone();
+        for k in 1..held.len() {
+            if k % n != 0 && !at.contains(&k) {
+                held[k] = held[k - 1].clone();
+            }
+        }
+        let mut forms = Form::for_configurations(&[a.clone(), b.clone()], StrategyKind::Split { n, head: n + extra }).unwrap();
+        let (got, config) = fly_switching(&mut forms, &at, &held);
+        let want = convolution_per_input(&[a, b], &config, &held);
+        for (i, e) in worst(&got, &want).into_iter().enumerate() {
+            prop_assert!(e < ROUND, "switches at {at:?}, output {i}: error {e}");
+        }
+    }
+
+    /// Any inputs, switches 1, 2, 3, … cycles apart: within both
+    /// configurations' guaranteed bounds (module doc).
+    #[test]
+    fn rapid_switches_stay_within_both_bounds(
+        (a, b, x, _s, _n) in common::arb_pair((60, 60), 0, 80..200, 100),
+        gaps in proptest::collection::vec(1usize..7, 1..16),
+        n in 2usize..6,
+    ) {
+        let at = switch_cycles(&gaps, x.len());
+        let mut forms = Form::for_configurations(&[a.clone(), b.clone()], StrategyKind::Split { n, head: n + 3 }).unwrap();
+        let bounds: Vec<Vec<f64>> = forms.iter().map(|f| match f {
+            Form::Split(f) => f.error_bound(1.0, f64::INFINITY),
+            _ => unreachable!(),
+        }).collect();
+        let (got, config) = fly_switching(&mut forms, &at, &x);
+        let want = convolution_per_input(&[a, b], &config, &x);
+        for (i, e) in worst(&got, &want).into_iter().enumerate() {
+            let bound = bounds[0][i] + bounds[1][i];
+            prop_assert!(e <= bound + ROUND, "switches at {at:?}, output {i}: error {e} > {bound}");
+        }
+    }
+
+    /// The deferred export (the `replay` switch's first step), completed off
+    /// the thread, is the export that completes the work at once; and
+    /// imported, it flies on as the engine it came from.
+    #[test]
+    fn a_deferred_export_completed_is_the_complete_export(
+        (a, b, x, s, _n) in common::arb_pair((60, 60), 0, 120..200, 100),
+        gap in 1usize..6,
+        n in 2usize..6,
+    ) {
+        let forms = Form::for_configurations(&[a.clone(), b], StrategyKind::Split { n, head: n + 2 }).unwrap();
+        let t = s.saturating_sub(gap);
+        let mut engines = [Engine::from_form(forms[0].clone()), Engine::from_form(forms[0].clone())];
+        let mut states = [engines[0].zeroed_state(), engines[1].zeroed_state()];
+        for e in &mut engines {
+            fly(e, &x[..t]);
+            e.switch_form(&mut forms[1].clone()).unwrap();
+            fly(e, &x[t..s]);
+        }
+        engines[0].export_state(&mut states[0]).unwrap();
+        engines[1].export_state_deferred(&mut states[1]).unwrap();
+        states[1].complete_pending();
+        prop_assert!(!states[1].has_pending());
+        for i in 0..a.n_outputs {
+            let (p, q) = (states[0].partial_answers.output(i), states[1].partial_answers.output(i));
+            let diff = p.iter().zip(q).fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+            prop_assert!(diff < ROUND, "output {i} differs by {diff}");
+        }
+        // Both engines fly on alike (each folds the cut pieces as its copy did).
+        let (g0, g1) = (fly(&mut engines[0], &x[s..]), fly(&mut engines[1], &x[s..]));
+        prop_assert!(worst(&g0, &g1).into_iter().all(|e| e < ROUND));
+        let mut to = Engine::from_form(forms[1].clone());
+        fly(&mut to, &vec![vec![0.0; a.n_inputs]; s]);
+        to.import_state(&states[1]).unwrap();
+        let g2 = fly(&mut to, &x[s..]);
+        prop_assert!(worst(&g1, &g2).into_iter().all(|e| e < ROUND));
+    }
+}
+
+#[test]
+fn a_deferred_replay_is_the_new_configuration_within_its_bound() {
+    let (a, b, x) = two_configurations();
+    let kind = StrategyKind::Split { n: 5, head: 10 };
+    let mut forms = Form::for_configurations(&[a, b.clone()], kind).unwrap();
+    let bound = match &forms[1] {
+        Form::Split(f) => f.error_bound(1.0, f64::INFINITY),
+        _ => unreachable!(),
+    };
+    let new_kernels = forms[1].kernels().clone();
+    let mut new = forms.pop().unwrap();
+    let mut engine = Engine::from_form(forms.pop().unwrap());
+    let (s, n) = (143, 171);
+    let mut history = InputHistory::new(2, new_kernels.capacity().iter().copied().max().unwrap() + 40);
+    let mut exported = engine.zeroed_state();
+    let mut got = fly(&mut engine, &x[..s]);
+    engine.export_state_deferred(&mut exported).unwrap();
+    assert!(exported.has_pending(), "mid-block, a piece and a block being folded are pending");
+    engine.switch_form(&mut new).unwrap();
+    got.extend(fly(&mut engine, &x[s..n]));
+    for f in &x[..n] {
+        history.push(f);
+    }
+    let mut delta = EngineState::replay_correction(&new_kernels, &history, &exported).unwrap();
+    engine.add_state(&mut delta).unwrap();
+    got.extend(fly(&mut engine, &x[n..]));
+    let want = convolution(&b, &b, 0, &x);
+    for (i, e) in worst(&got[n..], &want[n..]).into_iter().enumerate() {
+        assert!(e <= bound[i] + ROUND, "output {i}: error {e} > {}", bound[i]);
     }
 }
