@@ -463,7 +463,9 @@ impl Engine {
         Ok(())
     }
 
-    /// A state at trim shaped for this engine (allocates: make it before flying).
+    /// A state at trim shaped for this engine, with the buffer for its
+    /// strategy's pending work ([`Engine::export_state_deferred`]; allocates:
+    /// make it before flying).
     pub fn zeroed_state(&self) -> EngineState {
         EngineState {
             cycle: 0,

@@ -76,8 +76,8 @@
 //! ```
 //!
 //! the *guaranteed* bound ([`SplitForm::error_bound`]), which holds whatever
-//! the blocks' phase — also after switches and exports, which restart the
-//! block (below). Per output the pairs' bounds add (each with its input's
+//! the blocks' phase — also after switches and exports, which cut a block
+//! into pieces (below). Per output the pairs' bounds add (each with its input's
 //! `F̂`).
 //!
 //! Since `Σ_r (a[d] − v[d − r]) = 0`, only the input's deviation from its
@@ -96,23 +96,55 @@
 //! those pairs (and pairs no longer than `H + n`, where nothing is saved) are
 //! flown whole by the head.
 //!
-//! ## Switching
+//! ## Switching: pieces of a block
 //!
 //! The partial answers are the direct form's rings, the same array as every
 //! strategy's ([`crate::switch`]). What is not yet in them is the block being
-//! collected and the runs of the block being folded. Before a `continue`
-//! swap or an export these are completed at once with the kernels they belong
-//! to ([`Split::flush`]): the pending runs as scheduled, and the incomplete
-//! block's inputs *exactly*, by the direct form's tail taps (a one-off cost
-//! of up to `(n − 1)(L − H)` multiply-adds per pair on that cycle). The next
-//! block then starts at that cycle. So the exported partial answers are the
-//! split's answer for past inputs (within the bound above, exact for the last
-//! incomplete block). After a `continue` switch the error stays within
-//! `B_old + B_new` (the old kernels' windows and the new ones' are disjoint),
-//! and within `B_new` once the old inputs have left the rings; after a
-//! `replay` correction, within `B_new`.
-//! Importing a state (`Replace`) drops the pending work (the state carries
-//! the whole memory); adding one (`Add`, the `replay` correction) keeps it.
+//! collected and the pieces being folded. The blocks keep their phase
+//! (multiples of `n` cycles from trim); a `continue` swap (or an export)
+//! at position `r₀` of the block *cuts* it: the positions before belong to a
+//! piece of the form flown so far, the next ones begin a piece of the new
+//! form. A piece `[r₀, r₁)` of width `w = r₁ − r₀` is folded like a block,
+//! with its own form and the block mean of its own width
+//!
+//! ```text
+//! T̃(d) = S · a_w[d − r₀],   S = Σ_{r₀≤r<r₁} F_{Mn+r},   a_w[e] = (1/w) Σ_{s<w} v[e − s]   (e ≥ H + w − 1)
+//! ```
+//!
+//! (the seam `H + r₀ ≤ d < H + r₁ − 1` exactly, as above; `a_n = a`; the
+//! means of every width are prepared with the form, `n` times the coarse
+//! taps). So every input goes through the kernels flown at its cycle, and
+//! everything above holds piece by piece: the lag windows of the pieces are
+//! disjoint, `Σ_r |v[e − r] − a_w[e]| ≤ (w/2)·(range) ≤ (n/2)·(range)`, so
+//! the guaranteed bound `B` holds for each configuration's pieces (after a
+//! switch `B_old + B_new` for the cycles that see both, `B_new` once the old
+//! inputs have left the rings), the smooth-input factor becomes
+//! `(w − 1)·δ̂/2 ≤ (n − 1)·δ̂/2`, and the split is exact for inputs held over
+//! each piece.
+//!
+//! The swap itself moves pointers: the form's slow part is shared
+//! ([`std::sync::Arc`]) by the form given back and the pieces still being
+//! folded with it. A whole block is folded in `n` runs over the `n` cycles
+//! after it, as before; a cut piece in `8·n` runs over `8·n` cycles (the
+//! deadlines allow it: run `q` first writes cycle `Mn + r₀ + H + w − 1 +
+//! q·run ≥ Mn + n + q`), so that a switch adds about a quarter of a run per
+//! cycle (its two pieces, each an eighth) for `8·n` cycles instead of a block's
+//! work at once. Each piece holds its inputs (`n·m` values) in one of
+//! `(8 + 1)·n + 1` preallocated buffers, enough for a cut at every cycle;
+//! with none free the oldest piece would be completed at once.
+//!
+//! [`crate::Engine::export_state`] completes the pending work at once
+//! ([`Split::flush`]: every piece so far sealed and folded to its end); the
+//! block goes on, the next input beginning a piece.
+//! [`crate::Engine::export_state_deferred`] (the `replay` switch's first step)
+//! instead cuts the piece in progress and copies the block and the pieces
+//! being folded (inputs, sums, progress, the form shared) into the state's
+//! buffer; [`crate::EngineState::complete_pending`] folds them off the cycle
+//! thread exactly as the engine goes on to fold them (the cut is what makes
+//! the two agree: a piece's mean depends on its width). After a `replay`
+//! correction the error is within `B_new`. Importing a state (`Replace`)
+//! drops the pending work (the state carries the whole memory); adding one
+//! (`Add`, the `replay` correction) keeps it.
 //!
 //! ## In the planner
 //!

@@ -71,12 +71,20 @@
 //! By then the real-time thread has flown on, so the state is not imported but
 //! *added* as a correction, using superposition:
 //!
-//! 1. at boundary `S` the real-time thread exports its state `X_S`
-//!    ([`crate::Engine::export_state`], into a preallocated [`EngineState`]) and
-//!    switches with `continue`;
-//! 2. off the thread: `Δ = replay(new, inputs < S) − X_S` — the difference
+//! 1. at boundary `S` the real-time thread exports its state `X_S` into a
+//!    preallocated [`EngineState`] and switches with `continue`. The export
+//!    is [`crate::Engine::export_state_deferred`]: block work a strategy has
+//!    not yet added into the rings (the partitioned form's pending blocks,
+//!    the split's pieces) is part of `X_S` — the engine will add it whatever
+//!    it flies next — but is not done here: its description (the inputs,
+//!    the progress, a shared reference to the kernels it belongs to) is
+//!    copied with the rings, O(state), no allocation;
+//! 2. off the thread: the pending work is completed into the copy
+//!    ([`EngineState::complete_pending`], through the same operations the
+//!    engine performs, so `X_S` is exactly its memory), then
+//!    `Δ = replay(new, inputs < S) − X_S` — the difference
 //!    between the new dynamics' and the engine's memory of inputs before `S`
-//!    ([`EngineState::replay_correction`]; the history may have run on past
+//!    ([`EngineState::replay_correction`] does both; the history may have run on past
 //!    `S` meanwhile);
 //! 3. at any later boundary `N` the real-time thread calls
 //!    [`crate::Engine::add_state`]: `Δ` is carried from `S` to `N` by free
@@ -87,7 +95,13 @@
 //!
 //! From `N` on the engine is exactly in the state the new configuration would
 //! have after all inputs; between `S` and `N` it flew `continue`. Every step on
-//! the real-time thread is allocation- and lock-free.
+//! the real-time thread is allocation- and lock-free, and none does a
+//! strategy's deferred work at once: the switch cycle costs the swap (moving
+//! pointers), the copy of the state, and the cycle itself. A state still
+//! holding pending work is refused by [`crate::Engine::import_state`] and
+//! [`crate::Engine::add_state`] ([`SwitchError::PendingWork`]);
+//! [`crate::Engine::export_state`] completes the work at once instead, for a
+//! state to import directly.
 
 use crate::bank::{Shadow, TailStates};
 use crate::fft::{multiply_add_conj, Complex64, RealFft};
@@ -309,6 +323,14 @@ impl EngineState {
     /// deferred export, [`crate::Engine::export_state_deferred`]).
     pub fn has_pending(&self) -> bool {
         self.pending.is_active()
+    }
+
+    /// Exchanges the buffers for pending work ([`crate::Engine::export_state_deferred`])
+    /// with `other`'s, so that a state made off the engine (a replay
+    /// correction, which becomes a spare for the next export) gets the
+    /// buffer of the state it corrects. Any work still pending moves with its buffer.
+    pub fn swap_pending_buffer(&mut self, other: &mut EngineState) {
+        std::mem::swap(&mut self.pending, &mut other.pending);
     }
 
     /// Completes the pending work of a deferred export: each pending block

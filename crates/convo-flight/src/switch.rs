@@ -663,8 +663,10 @@ impl Preparer {
                 });
             // The history can only be at the job's cycle: the job was sent before that cycle's inputs.
             match result {
-                Ok(delta) if at == self.history.cycles() => {
-                    // `delta` becomes the cycle's spare after use; `x` is freed here.
+                Ok(mut delta) if at == self.history.cycles() => {
+                    // `delta` becomes the cycle's spare after use, with `x`'s buffer for
+                    // pending work (a replayed state has none); `x` is freed here.
+                    delta.swap_pending_buffer(&mut x);
                     self.outbox.push_back(ToCycle::Correction { at, delta });
                     drop(x);
                 }
