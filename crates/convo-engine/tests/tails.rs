@@ -283,3 +283,99 @@ fn the_planner_counts_the_tail_in_every_strategys_cost() {
     }
     assert!(same >= 1);
 }
+
+/// `continue` switches 1, 2, 3, … cycles apart, several in a row, through
+/// the three configurations (pending blocks of several configurations in
+/// one block of every partitioned level), against the models' own
+/// recursion with each input through the configuration flown at its cycle.
+#[test]
+fn rapid_continue_switches_with_tails_are_exact() {
+    let (systems, specs) = library();
+    let mut schedule = vec![0usize; 3000];
+    let (mut k, mut config, mut gap) = (700usize, 0usize, 1usize);
+    while k < 2200 {
+        config = (config + 1) % 3;
+        schedule[k..].iter_mut().for_each(|c| *c = config);
+        k += gap;
+        gap = if gap >= 5 { 1 } else { gap + 1 };
+    }
+    let inputs = random_inputs(7, 3, schedule.len());
+    let reference = continue_reference(&systems.iter().collect::<Vec<_>>(), &schedule, &inputs);
+    let small = StrategyKind::Partitioned { first_block: 4, max_block: 64 };
+    for kind in [StrategyKind::Direct, small, StrategyKind::PARTITIONED] {
+        let mut forms = Form::for_configurations(&specs, kind).unwrap();
+        let mut engine = Engine::from_form(forms[0].clone());
+        let mut active = 0;
+        let mut out = Vec::new();
+        for (k, u) in inputs.iter().enumerate() {
+            if schedule[k] != active {
+                let next = schedule[k];
+                engine.switch_form(&mut forms[next]).unwrap();
+                forms.swap(active, next);
+                active = next;
+            }
+            let mut g = vec![0.0; 3];
+            engine.respond(u, &mut g);
+            engine.advance();
+            out.push(g);
+        }
+        let e = rel_err(&out, &reference);
+        assert!(e < 1e-12, "{kind:?}: {e:e}");
+    }
+}
+
+/// The `replay` switch as the flight loop makes it — the deferred export
+/// (pending blocks copied, completed off the thread), right after `continue`
+/// switches 1 and 2 cycles before it — with tails, for the partitioned form:
+/// as if the new configuration had been flown all along.
+#[test]
+fn a_deferred_replay_with_tails_after_rapid_switches_is_as_if_flown_all_along() {
+    let (systems, specs) = library();
+    let (s, n, cycles) = (2500usize, 2507usize, 4000usize);
+    let inputs = random_inputs(11, 3, cycles);
+    let small = StrategyKind::Partitioned { first_block: 4, max_block: 64 };
+    for kind in [small, StrategyKind::PARTITIONED] {
+        let forms = Form::for_configurations(&specs, kind).unwrap();
+        let mut history = InputHistory::with_tails(3, HEAD + 1 + 40, forms[0].kernels());
+        let mut engine = Engine::from_form(forms[0].clone());
+        let (mut f1, mut f2) = (forms[1].clone(), forms[2].clone());
+        let mut exported = engine.zeroed_state();
+        let mut out = Vec::new();
+        for (k, u) in inputs.iter().enumerate() {
+            if k == s - 3 {
+                engine.switch_form(&mut f1).unwrap(); // 1 flown from s − 3
+            }
+            if k == s - 1 {
+                engine.switch_form(&mut f2).unwrap(); // 2 flown at s − 1
+            }
+            if k == s {
+                engine.export_state_deferred(&mut exported).unwrap();
+                assert!(exported.has_pending(), "{kind:?}: blocks of three configurations are pending");
+                engine.switch_form(&mut f1).unwrap(); // back to 0, which is replayed
+            }
+            if k == n {
+                let mut delta = EngineState::replay_correction(forms[0].kernels(), &history, &exported).unwrap();
+                engine.add_state(&mut delta).unwrap();
+            }
+            let mut g = vec![0.0; 3];
+            engine.respond(u, &mut g);
+            engine.advance();
+            history.push(u);
+            out.push(g);
+        }
+        let schedule: Vec<usize> = (0..cycles)
+            .map(|k| match k {
+                _ if k + 3 < s => 0,
+                _ if k + 1 < s => 1,
+                _ if k < s => 2,
+                _ => 0,
+            })
+            .collect();
+        let continued = continue_reference(&systems.iter().collect::<Vec<_>>(), &schedule, &inputs);
+        let all_along = systems[0].simulate(&inputs);
+        let e_between = rel_err(&out[..n], &continued[..n]);
+        let e_after = rel_err(&out[n..], &all_along[n..]);
+        assert!(e_between < 1e-12, "{kind:?}: continue until the correction {e_between:e}");
+        assert!(e_after < 1e-11, "{kind:?}: after the replay {e_after:e}");
+    }
+}
