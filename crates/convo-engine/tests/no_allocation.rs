@@ -164,26 +164,7 @@ fn cycle_loop_and_switches_allocate_nothing() {
 
     // Switches 1, 2, 3, … cycles apart (several configurations in one block
     // of every level) and deferred exports (the `replay` switch's first step).
-    let mut deferred = engine.zeroed_state();
-    let switched = allocations_in(|| {
-        let mut next = 0;
-        for n in 0..300 {
-            if n == next {
-                engine.switch_form(&mut other_form).unwrap();
-                next += 1 + n % 4;
-            }
-            if n % 7 == 0 {
-                engine.export_state_deferred(&mut deferred).unwrap();
-            }
-            let mut out = [0.0; 3];
-            engine.respond(&input(n), &mut out);
-            engine.advance();
-        }
-    });
-    assert_eq!(switched, 0, "partitioned rapid switching and deferred exports allocated");
-    // Completing the deferred work (off the cycle thread) allocates nothing either.
-    assert!(deferred.has_pending());
-    assert_eq!(allocations_in(|| deferred.complete_pending()), 0, "completing the pending work allocated");
+    rapid_switches_and_deferred_exports_allocate_nothing(&mut engine, &mut other_form, "partitioned");
     // The counter does count: making a state allocates.
     assert!(allocations_in(|| drop(EngineState::zeroed(&other))) > 0);
     modal_tails_and_their_switches_allocate_nothing();
@@ -294,12 +275,19 @@ fn split_cycle_loop_and_switches_allocate_nothing() {
     assert_eq!(switched, 0, "split switching allocated");
 
     // Switches 1, 2, 3, … cycles apart (several pieces in one block) and deferred exports.
+    rapid_switches_and_deferred_exports_allocate_nothing(&mut engine, &mut other_form, "split");
+}
+
+/// `continue` switches 1, 2, 3, 4 cycles apart and a deferred export every
+/// 7th cycle allocate nothing; nor does completing the exported work (off
+/// the cycle thread, but without allocating either).
+fn rapid_switches_and_deferred_exports_allocate_nothing(engine: &mut Engine, other: &mut Form, what: &str) {
     let mut deferred = engine.zeroed_state();
     let switched = allocations_in(|| {
         let mut next = 0;
         for n in 0..300 {
             if n == next {
-                engine.switch_form(&mut other_form).unwrap();
+                engine.switch_form(other).unwrap();
                 next += 1 + n % 4;
             }
             if n % 7 == 0 {
@@ -310,7 +298,7 @@ fn split_cycle_loop_and_switches_allocate_nothing() {
             engine.advance();
         }
     });
-    assert_eq!(switched, 0, "split rapid switching and deferred exports allocated");
-    assert!(deferred.has_pending());
-    assert_eq!(allocations_in(|| deferred.complete_pending()), 0, "completing the split's pending work allocated");
+    assert_eq!(switched, 0, "{what}: rapid switching and deferred exports allocated");
+    assert!(deferred.has_pending(), "{what}: work was pending at the last export");
+    assert_eq!(allocations_in(|| deferred.complete_pending()), 0, "{what}: completing the pending work allocated");
 }

@@ -279,6 +279,18 @@ fn an_exported_state_imported_into_another_split_engine_flies_on_identically() {
 
 #[test]
 fn replay_from_the_correction_on_is_the_new_configuration_within_its_bound() {
+    replay_within_bound(false);
+}
+
+/// The `replay` switch as the flight loop makes it: the deferred export.
+#[test]
+fn a_deferred_replay_is_the_new_configuration_within_its_bound() {
+    replay_within_bound(true);
+}
+
+/// A `replay` switch at a mid-block boundary; `deferred`: through
+/// `export_state_deferred`, the pending work completed off the thread.
+fn replay_within_bound(deferred: bool) {
     let (a, b, x) = two_configurations();
     let kind = StrategyKind::Split { n: 5, head: 10 };
     let mut forms = Form::for_configurations(&[a, b.clone()], kind).unwrap();
@@ -293,7 +305,12 @@ fn replay_from_the_correction_on_is_the_new_configuration_within_its_bound() {
     let mut history = InputHistory::new(2, new_kernels.capacity().iter().copied().max().unwrap() + 40);
     let mut exported = engine.zeroed_state();
     let mut got = fly(&mut engine, &x[..s]);
-    engine.export_state(&mut exported).unwrap();
+    if deferred {
+        engine.export_state_deferred(&mut exported).unwrap();
+        assert!(exported.has_pending(), "mid-block, a piece and a block being folded are pending");
+    } else {
+        engine.export_state(&mut exported).unwrap();
+    }
     engine.switch_form(&mut new).unwrap();
     got.extend(fly(&mut engine, &x[s..n]));
     for f in &x[..n] {
@@ -489,37 +506,5 @@ proptest! {
         to.import_state(&states[1]).unwrap();
         let g2 = fly(&mut to, &x[s..]);
         prop_assert!(worst(&g1, &g2).into_iter().all(|e| e < ROUND));
-    }
-}
-
-#[test]
-fn a_deferred_replay_is_the_new_configuration_within_its_bound() {
-    let (a, b, x) = two_configurations();
-    let kind = StrategyKind::Split { n: 5, head: 10 };
-    let mut forms = Form::for_configurations(&[a, b.clone()], kind).unwrap();
-    let bound = match &forms[1] {
-        Form::Split(f) => f.error_bound(1.0, f64::INFINITY),
-        _ => unreachable!(),
-    };
-    let new_kernels = forms[1].kernels().clone();
-    let mut new = forms.pop().unwrap();
-    let mut engine = Engine::from_form(forms.pop().unwrap());
-    let (s, n) = (143, 171);
-    let mut history = InputHistory::new(2, new_kernels.capacity().iter().copied().max().unwrap() + 40);
-    let mut exported = engine.zeroed_state();
-    let mut got = fly(&mut engine, &x[..s]);
-    engine.export_state_deferred(&mut exported).unwrap();
-    assert!(exported.has_pending(), "mid-block, a piece and a block being folded are pending");
-    engine.switch_form(&mut new).unwrap();
-    got.extend(fly(&mut engine, &x[s..n]));
-    for f in &x[..n] {
-        history.push(f);
-    }
-    let mut delta = EngineState::replay_correction(&new_kernels, &history, &exported).unwrap();
-    engine.add_state(&mut delta).unwrap();
-    got.extend(fly(&mut engine, &x[n..]));
-    let want = convolution(&b, &b, 0, &x);
-    for (i, e) in worst(&got[n..], &want[n..]).into_iter().enumerate() {
-        assert!(e <= bound[i] + ROUND, "output {i}: error {e} > {}", bound[i]);
     }
 }

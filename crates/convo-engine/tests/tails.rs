@@ -134,23 +134,7 @@ fn continue_switch_with_tails_finishes_past_inputs_through_the_old_modes() {
     let inputs = random_inputs(3, 3, schedule.len());
     let reference = continue_reference(&systems.iter().collect::<Vec<_>>(), &schedule, &inputs);
     for kind in [StrategyKind::Direct, StrategyKind::PARTITIONED] {
-        let mut forms = Form::for_configurations(&specs, kind).unwrap();
-        let mut engine = Engine::from_form(forms[0].clone());
-        let mut active = 0;
-        let mut out = Vec::new();
-        for (k, u) in inputs.iter().enumerate() {
-            if schedule[k] != active {
-                // The engine gives back the form it flew: keep it in its place.
-                let next = schedule[k];
-                engine.switch_form(&mut forms[next]).unwrap();
-                forms.swap(active, next);
-                active = next;
-            }
-            let mut g = vec![0.0; 3];
-            engine.respond(u, &mut g);
-            engine.advance();
-            out.push(g);
-        }
+        let out = fly_schedule(&specs, kind, &schedule, &inputs);
         let e = rel_err(&out, &reference);
         assert!(e < 1e-12, "{kind:?}: {e:e}");
     }
@@ -284,6 +268,29 @@ fn the_planner_counts_the_tail_in_every_strategys_cost() {
     assert!(same >= 1);
 }
 
+/// Flies `inputs` with `kind`, switching (`continue`) to configuration
+/// `schedule[k]` before cycle `k` whenever it changes.
+fn fly_schedule(specs: &[EngineSpec], kind: StrategyKind, schedule: &[usize], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let mut forms = Form::for_configurations(specs, kind).unwrap();
+    let mut engine = Engine::from_form(forms[0].clone());
+    let mut active = 0;
+    let mut out = Vec::new();
+    for (k, u) in inputs.iter().enumerate() {
+        if schedule[k] != active {
+            // The engine gives back the form it flew: keep it in its place.
+            let next = schedule[k];
+            engine.switch_form(&mut forms[next]).unwrap();
+            forms.swap(active, next);
+            active = next;
+        }
+        let mut g = vec![0.0; 3];
+        engine.respond(u, &mut g);
+        engine.advance();
+        out.push(g);
+    }
+    out
+}
+
 /// `continue` switches 1, 2, 3, … cycles apart, several in a row, through
 /// the three configurations (pending blocks of several configurations in
 /// one block of every partitioned level), against the models' own
@@ -303,22 +310,7 @@ fn rapid_continue_switches_with_tails_are_exact() {
     let reference = continue_reference(&systems.iter().collect::<Vec<_>>(), &schedule, &inputs);
     let small = StrategyKind::Partitioned { first_block: 4, max_block: 64 };
     for kind in [StrategyKind::Direct, small, StrategyKind::PARTITIONED] {
-        let mut forms = Form::for_configurations(&specs, kind).unwrap();
-        let mut engine = Engine::from_form(forms[0].clone());
-        let mut active = 0;
-        let mut out = Vec::new();
-        for (k, u) in inputs.iter().enumerate() {
-            if schedule[k] != active {
-                let next = schedule[k];
-                engine.switch_form(&mut forms[next]).unwrap();
-                forms.swap(active, next);
-                active = next;
-            }
-            let mut g = vec![0.0; 3];
-            engine.respond(u, &mut g);
-            engine.advance();
-            out.push(g);
-        }
+        let out = fly_schedule(&specs, kind, &schedule, &inputs);
         let e = rel_err(&out, &reference);
         assert!(e < 1e-12, "{kind:?}: {e:e}");
     }
