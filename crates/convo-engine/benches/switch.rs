@@ -94,7 +94,7 @@ enum Mode {
 /// Per burst of `count` switches `gap` cycles apart: (costliest switch
 /// cycle, costliest cycle until `AFTER` cycles after the last), in ns.
 fn bursts(forms: &[Form], mode: Mode, count: usize, gap: usize) -> Vec<(f64, f64)> {
-    let m = forms[0].kernels().n_inputs;
+    let m = forms[0].kernels().n_inputs();
     let p = forms[0].kernels().n_outputs();
     let mut engine = Engine::from_form(forms[0].clone());
     let mut other = forms[1].clone();
@@ -190,7 +190,7 @@ fn bench_switch_cycle(c: &mut Criterion) {
     group.sample_size(10).warm_up_time(Duration::from_millis(200)).measurement_time(Duration::from_secs(2));
     for (name, kind) in kinds() {
         let forms = forms(false, kind);
-        let (m, p) = (forms[0].kernels().n_inputs, forms[0].kernels().n_outputs());
+        let (m, p) = (forms[0].kernels().n_inputs(), forms[0].kernels().n_outputs());
         for mode in ["continue", "replay_deferred"] {
             let mut engine = Engine::from_form(forms[0].clone());
             let mut other = forms[1].clone();
