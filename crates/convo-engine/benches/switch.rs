@@ -7,9 +7,11 @@
 //! costliest switch cycle (the switch call, then `respond` and `advance`
 //! of that cycle) and the costliest cycle from the first switch to
 //! `2·B_max = 2048` cycles after the last (where the old configuration's
-//! pending work is done beside the new one's). Printed: the median and
-//! the largest of these over the bursts, beside the same statistics of
-//! bursts without a switch (the steady cycles), for
+//! pending work is done beside the new one's), every cycle's time the least
+//! over 3 flights of the same deterministic sequence (5 bursts, 2100 cycles
+//! apart). Printed: the median and the largest of these over the bursts,
+//! beside the same statistics of bursts without a switch (the steady
+//! cycles), for
 //!
 //! * `continue` (`switch_form`) bursts of 1 switch, and of 8 switches 1, 2,
 //!   3 and 37 cycles apart;
@@ -33,11 +35,13 @@ use sets::{inputs, scenarios};
 
 /// Cycles flown between bursts: more than `2·B_max`, so each burst starts
 /// from steady flight.
-const SETTLE: usize = 2500;
+const SETTLE: usize = 2100;
 /// Cycles watched after a burst's last switch (`2·B_max` of the default layout).
 const AFTER: usize = 2048;
 /// Bursts measured per case.
-const BURSTS: usize = 9;
+const BURSTS: usize = 5;
+/// Flights of each case; every cycle's time is the least over them.
+const PASSES: usize = 3;
 
 /// The strategies compared: the direct form, the partitioned default, the
 /// flight configuration's default split.
@@ -92,55 +96,61 @@ enum Mode {
 }
 
 /// Per burst of `count` switches `gap` cycles apart: (costliest switch
-/// cycle, costliest cycle until `AFTER` cycles after the last), in ns.
+/// cycle, costliest cycle until `AFTER` cycles after the last), in ns, each
+/// cycle's time the least over [`PASSES`] flights of the same sequence
+/// from trim (the flight is deterministic, so this removes most of the
+/// preemption of a shared machine, as in the partitioned bench).
 fn bursts(forms: &[Form], mode: Mode, count: usize, gap: usize) -> Vec<(f64, f64)> {
     let m = forms[0].kernels().n_inputs();
     let p = forms[0].kernels().n_outputs();
-    let mut engine = Engine::from_form(forms[0].clone());
-    let mut other = forms[1].clone();
-    let mut state = engine.zeroed_state();
-    let mut g = vec![0.0; p];
-    let mut n = 0;
-    let mut cycle = |engine: &mut Engine, n: &mut usize, switch: bool| {
-        let f = inputs(m, *n);
-        let t0 = Instant::now();
-        if switch {
-            match mode {
-                Mode::Steady => {}
-                Mode::Continue => engine.switch_form(&mut other).unwrap(),
-                Mode::ReplayDeferred => {
-                    engine.export_state_deferred(&mut state).unwrap();
-                    engine.switch_form(&mut other).unwrap();
-                }
-                Mode::ReplayFlush => {
-                    engine.export_state(&mut state).unwrap();
-                    engine.switch_form(&mut other).unwrap();
-                }
-            }
-        }
-        engine.respond(&f, &mut g);
-        engine.advance();
-        black_box(&g);
-        *n += 1;
-        t0.elapsed().as_nanos() as f64
+    let burst = (count - 1) * gap + 1 + AFTER;
+    let cycles = BURSTS * (SETTLE + burst);
+    // Cycle k of the sequence: is it a switch, and is it watched (in a burst)?
+    let at = |k: usize| {
+        let (b, r) = (k / (SETTLE + burst), k % (SETTLE + burst));
+        let i = r.checked_sub(SETTLE)?;
+        Some((b, i % gap == 0 && i / gap < count))
     };
-    (0..BURSTS)
-        .map(|_| {
-            for _ in 0..SETTLE {
-                cycle(&mut engine, &mut n, false);
-            }
-            let (mut switch, mut worst) = (0.0f64, 0.0f64);
-            for k in 0..(count - 1) * gap + 1 + AFTER {
-                let at = k % gap == 0 && k / gap < count;
-                let t = cycle(&mut engine, &mut n, at);
-                if at {
-                    switch = switch.max(t);
+    let mut least = vec![f64::INFINITY; cycles];
+    for _ in 0..PASSES {
+        let mut engine = Engine::from_form(forms[0].clone());
+        let mut other = forms[1].clone();
+        let mut state = engine.zeroed_state();
+        let mut g = vec![0.0; p];
+        for (k, l) in least.iter_mut().enumerate() {
+            let f = inputs(m, k);
+            let switch = at(k).is_some_and(|(_, s)| s);
+            let t0 = Instant::now();
+            if switch {
+                match mode {
+                    Mode::Steady => {}
+                    Mode::Continue => engine.switch_form(&mut other).unwrap(),
+                    Mode::ReplayDeferred => {
+                        engine.export_state_deferred(&mut state).unwrap();
+                        engine.switch_form(&mut other).unwrap();
+                    }
+                    Mode::ReplayFlush => {
+                        engine.export_state(&mut state).unwrap();
+                        engine.switch_form(&mut other).unwrap();
+                    }
                 }
-                worst = worst.max(t);
             }
-            (switch, worst)
-        })
-        .collect()
+            engine.respond(&f, &mut g);
+            engine.advance();
+            black_box(&g);
+            *l = l.min(t0.elapsed().as_nanos() as f64);
+        }
+    }
+    let mut out = vec![(0.0f64, 0.0f64); BURSTS];
+    for (k, &t) in least.iter().enumerate() {
+        if let Some((b, switch)) = at(k) {
+            if switch {
+                out[b].0 = out[b].0.max(t);
+            }
+            out[b].1 = out[b].1.max(t);
+        }
+    }
+    out
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -230,7 +230,11 @@ pub trait Strategy: Send {
     /// deferred is not done: it is copied into `pending` (made by
     /// [`Strategy::pending_buffer`]), to be completed off the cycle thread
     /// ([`EngineState::complete_pending`]). The default completes it.
-    fn export_deferred(&mut self, pa: &mut PartialAnswers, pending: &mut PendingWork) -> Result<(), SwitchError> {
+    fn export_deferred(
+        &mut self,
+        pa: &mut PartialAnswers,
+        pending: &mut PendingWork,
+    ) -> Result<(), SwitchError> {
         pending.deactivate();
         self.export_partial_answers(pa)
     }

@@ -530,7 +530,14 @@ impl LevelState {
     /// `now − filled`) that belong to `forms[f]` as a job with its spectra,
     /// the other positions zero, its first advance being into cycle
     /// `first_step`; they are marked sealed.
-    fn seal_form(&mut self, f: usize, now: u64, first_step: u64, rings: &mut PartialAnswers, heads: &[usize]) {
+    fn seal_form(
+        &mut self,
+        f: usize,
+        now: u64,
+        first_step: u64,
+        rings: &mut PartialAnswers,
+        heads: &[usize],
+    ) {
         let filled = self.filled;
         let Some(kernels) = self.forms[f].clone() else { return };
         let own = f as u8;
@@ -597,7 +604,8 @@ impl LevelState {
     /// starts at the swap, and its entry taken.
     fn fly(&mut self, kernels: &Arc<LevelKernels>, now: u64, rings: &mut PartialAnswers, heads: &[usize]) {
         let same = |k: &Option<Arc<LevelKernels>>| k.as_ref().is_some_and(|k| Arc::ptr_eq(k, kernels));
-        let idle = |l: &LevelState, f: usize| l.forms[f].is_none() || !l.owner[..l.filled].contains(&(f as u8));
+        let idle =
+            |l: &LevelState, f: usize| l.forms[f].is_none() || !l.owner[..l.filled].contains(&(f as u8));
         let f = match self.forms.iter().position(same) {
             Some(f) => f,
             None => {
@@ -730,8 +738,13 @@ impl Partitioned {
             tail: None,
         });
         let head = std::mem::replace(&mut form.head, placeholder);
-        let levels =
-            form.layout.levels.iter().zip(&form.levels).map(|(&l, k)| LevelState::new(l, m, k, JOB_SLOTS)).collect();
+        let levels = form
+            .layout
+            .levels
+            .iter()
+            .zip(&form.levels)
+            .map(|(&l, k)| LevelState::new(l, m, k, JOB_SLOTS))
+            .collect();
         let max_item = form.max_item;
         Partitioned { direct: DirectForm::from_kernels(head), form, levels, cycle: 0, credit: 0.0, max_item }
     }
@@ -911,7 +924,11 @@ impl Strategy for Partitioned {
     /// The rings as they are, and a copy of the pending work (module doc);
     /// into a buffer not made by this strategy's `pending_buffer`, the
     /// pending work is completed first, as by `export_partial_answers`.
-    fn export_deferred(&mut self, pa: &mut PartialAnswers, pending: &mut PendingWork) -> Result<(), SwitchError> {
+    fn export_deferred(
+        &mut self,
+        pa: &mut PartialAnswers,
+        pending: &mut PendingWork,
+    ) -> Result<(), SwitchError> {
         self.direct.rings_mut().0.check_shape(pa.capacity())?;
         pending.deactivate();
         match pending.partitioned.as_deref_mut().filter(|p| p.fits(&self.levels)) {

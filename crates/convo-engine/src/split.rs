@@ -293,8 +293,7 @@ impl SplitForm {
     pub fn work_per_cycle(&self) -> f64 {
         let (n, h) = (self.tail.n, self.tail.h);
         self.head.total_taps() as f64
-            + self.tail.pairs.iter().map(|q| ((n * (n - 1)) / 2 + q.len - h) as f64 / n as f64)
-                .sum::<f64>()
+            + self.tail.pairs.iter().map(|q| ((n * (n - 1)) / 2 + q.len - h) as f64 / n as f64).sum::<f64>()
     }
 }
 
@@ -442,7 +441,17 @@ struct Job {
 
 impl Job {
     fn new(m: usize, n: usize) -> Job {
-        Job { tail: None, start: 0, r0: 0, w: 0, f: vec![0.0; m * n], sums: vec![0.0; m], runs: 0, run: 0, done: 0 }
+        Job {
+            tail: None,
+            start: 0,
+            r0: 0,
+            w: 0,
+            f: vec![0.0; m * n],
+            sums: vec![0.0; m],
+            runs: 0,
+            run: 0,
+            done: 0,
+        }
     }
 
     /// Makes this buffer a copy of `other` (of the same shape) without
@@ -591,7 +600,8 @@ impl Work {
         };
         let n = self.n;
         let job = &mut self.jobs[j];
-        for ((dst, src), s) in job.f.chunks_exact_mut(n).zip(self.collect.chunks_exact(n)).zip(&mut job.sums) {
+        for ((dst, src), s) in job.f.chunks_exact_mut(n).zip(self.collect.chunks_exact(n)).zip(&mut job.sums)
+        {
             dst[r0..r1].copy_from_slice(&src[r0..r1]);
             *s = src[r0..r1].iter().sum();
         }
@@ -816,14 +826,21 @@ impl Strategy for Split {
         let m = self.form.tail.kernels.n_inputs;
         let work = Work::new(m, self.form.tail.n, None);
         let heads = vec![0; self.form.tail.kernels.n_outputs()];
-        PendingWork { split: Some(Box::new(Pending { now: 0, work, heads, active: false })), ..PendingWork::default() }
+        PendingWork {
+            split: Some(Box::new(Pending { now: 0, work, heads, active: false })),
+            ..PendingWork::default()
+        }
     }
 
     /// The rings as they are, and a copy of the pending work; the block's
     /// piece in progress is cut here, so the engine folds it as the copy
     /// does (module doc). Into a buffer not made by `pending_buffer`, the
     /// work is completed first, as by `export_partial_answers`.
-    fn export_deferred(&mut self, pa: &mut PartialAnswers, pending: &mut PendingWork) -> Result<(), SwitchError> {
+    fn export_deferred(
+        &mut self,
+        pa: &mut PartialAnswers,
+        pending: &mut PendingWork,
+    ) -> Result<(), SwitchError> {
         self.direct.rings_mut().0.check_shape(pa.capacity())?;
         pending.deactivate();
         match pending.split.as_deref_mut().filter(|p| p.work.fits(&self.work)) {

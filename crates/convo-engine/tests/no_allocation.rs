@@ -300,5 +300,9 @@ fn rapid_switches_and_deferred_exports_allocate_nothing(engine: &mut Engine, oth
     });
     assert_eq!(switched, 0, "{what}: rapid switching and deferred exports allocated");
     assert!(deferred.has_pending(), "{what}: work was pending at the last export");
-    assert_eq!(allocations_in(|| deferred.complete_pending()), 0, "{what}: completing the pending work allocated");
+    assert_eq!(
+        allocations_in(|| deferred.complete_pending()),
+        0,
+        "{what}: completing the pending work allocated"
+    );
 }

@@ -414,7 +414,14 @@ fn fly_switching(forms: &mut Vec<Form>, at: &[usize], x: &[Vec<f64>]) -> (Vec<Ve
 }
 
 fn switch_cycles(gaps: &[usize], len: usize) -> Vec<usize> {
-    let mut at: Vec<usize> = gaps.iter().scan(0, |t, g| { *t += g; Some(*t) }).filter(|&t| t < len).collect();
+    let mut at: Vec<usize> = gaps
+        .iter()
+        .scan(0, |t, g| {
+            *t += g;
+            Some(*t)
+        })
+        .filter(|&t| t < len)
+        .collect();
     at.dedup();
     at
 }

@@ -270,7 +270,12 @@ fn the_planner_counts_the_tail_in_every_strategys_cost() {
 
 /// Flies `inputs` with `kind`, switching (`continue`) to configuration
 /// `schedule[k]` before cycle `k` whenever it changes.
-fn fly_schedule(specs: &[EngineSpec], kind: StrategyKind, schedule: &[usize], inputs: &[Vec<f64>]) -> Vec<Vec<f64>> {
+fn fly_schedule(
+    specs: &[EngineSpec],
+    kind: StrategyKind,
+    schedule: &[usize],
+    inputs: &[Vec<f64>],
+) -> Vec<Vec<f64>> {
     let mut forms = Form::for_configurations(specs, kind).unwrap();
     let mut engine = Engine::from_form(forms[0].clone());
     let mut active = 0;
@@ -346,7 +351,8 @@ fn a_deferred_replay_with_tails_after_rapid_switches_is_as_if_flown_all_along() 
                 engine.switch_form(&mut f1).unwrap(); // back to 0, which is replayed
             }
             if k == n {
-                let mut delta = EngineState::replay_correction(forms[0].kernels(), &history, &exported).unwrap();
+                let mut delta =
+                    EngineState::replay_correction(forms[0].kernels(), &history, &exported).unwrap();
                 engine.add_state(&mut delta).unwrap();
             }
             let mut g = vec![0.0; 3];
