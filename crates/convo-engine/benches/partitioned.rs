@@ -198,10 +198,11 @@ const SWITCH_EVERY: usize = 2500;
 ///   passes): the swap itself, and the cycles in the `2·B_max` after each
 ///   swap (when the old form's pending blocks are computed beside the new
 ///   ones) against all the others;
-/// * `export_state` (`replay`'s first step, which completes the pending work
-///   at once) at the same boundaries;
-/// * `continue` every 37 cycles, faster than the job buffers allow: each
-///   swap adds one block's work per level, and the oldest job is completed at once.
+/// * `export_state` (which completes the pending work at once; `replay`'s
+///   first step is now `export_state_deferred`: `benches/switch.rs`) at the
+///   same boundaries;
+/// * `continue` every 37 cycles: the blocks hold the inputs of both
+///   configurations, a job each at the block's end (nothing completed at once).
 fn switch_times() {
     let s = scenarios().swap_remove(1);
     let (m, p) = (s.spec.n_inputs, s.spec.n_outputs);

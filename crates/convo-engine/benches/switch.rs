@@ -23,6 +23,8 @@
 //! alone, each iteration after 2500 cycles of flight.
 //!
 //! `cargo bench -p convo-engine --bench switch`; see BENCHMARKS.md.
+//! `CONVO_BENCH_SWITCH_FIR_ONLY=1` leaves out the modal-tail cases,
+//! `CONVO_BENCH_CRITERION_ONLY=1` the printed table.
 
 mod sets;
 
@@ -175,7 +177,10 @@ fn burst_table() {
         ("replay (deferred)", Mode::ReplayDeferred, 1, 1),
         ("replay (export_state)", Mode::ReplayFlush, 1, 1),
     ];
-    for tail in [false, true] {
+    // CONVO_BENCH_SWITCH_FIR_ONLY=1: without the modal-tail cases.
+    let tails: &[bool] =
+        if std::env::var_os("CONVO_BENCH_SWITCH_FIR_ONLY").is_some() { &[false] } else { &[false, true] };
+    for &tail in tails {
         for (name, kind) in kinds() {
             let forms = forms(tail, kind);
             println!("{name}{}:", if tail { ", modal tail" } else { "" });
