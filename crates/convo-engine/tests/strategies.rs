@@ -192,7 +192,7 @@ proptest! {
             // Two engines through the same flight: a at first, b from cycle t on.
             let mut engines = [Engine::from_form(forms[0].clone()), Engine::from_form(forms[0].clone())];
             let mut states = [engines[0].zeroed_state(), engines[1].zeroed_state()];
-            for (e, state) in engines.iter_mut().zip(&mut states) {
+            for e in &mut engines {
                 fly(e, &x[..t]);
                 e.switch_form(&mut forms[1].clone()).unwrap();
                 fly(e, &x[t..s]);
