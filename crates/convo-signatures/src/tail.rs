@@ -98,31 +98,11 @@ pub fn moduli(tail: &ModalTail) -> Vec<f64> {
     let a = nalgebra::DMatrix::from_row_slice(n, n, &tail.a);
     // A bounded number of QR sweeps: a hostile file must not hold the reader for ever.
     let Some(schur) = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 1000 * n) else {
-        return vec![spectral_radius_estimate(a)];
+        return vec![convo_engine::tail::spectral_radius_estimate(a)];
     };
     let mut m: Vec<f64> = schur.complex_eigenvalues().iter().map(|z| z.norm()).collect();
     m.sort_by(|x, y| y.total_cmp(x));
     m
-}
-
-/// Gelfand's `ρ(a) = lim ‖a^K‖^(1/K)`, at `K = 2⁶⁰` by repeated squaring with
-/// rescaling: where the real Schur form does not converge, the largest
-/// modulus to a few digits.
-fn spectral_radius_estimate(mut a: nalgebra::DMatrix<f64>) -> f64 {
-    // ln ρ ≈ Σ_i ln s_i / 2^i, s_i the norm divided out at squaring i.
-    let mut log_scale = 0.0;
-    let mut k = 1.0;
-    for _ in 0..60 {
-        a = &a * &a;
-        k *= 2.0;
-        let norm = a.amax();
-        if !(norm > 0.0 && norm.is_finite()) {
-            return if norm == 0.0 { 0.0 } else { f64::INFINITY };
-        }
-        a /= norm;
-        log_scale += norm.ln() / k;
-    }
-    log_scale.exp()
 }
 
 /// The time constant of the slowest mode, seconds: `−dt / ln ρ`; infinite
@@ -274,20 +254,4 @@ pub fn block_diagonal(blocks: &[Block], m: usize) -> Option<ModalTail> {
         off += nb;
     }
     Some(ModalTail { n_states: n, a, b, rows })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_spectral_radius_estimate_finds_the_largest_modulus() {
-        // A rotation-scaling block: |0.9 ± 0.05i| = √0.8125; a Jordan block of 0.5 (non-normal: ‖a^K‖ ≫ 0.5^K).
-        let rot = nalgebra::DMatrix::from_row_slice(2, 2, &[0.9, 0.05, -0.05, 0.9]);
-        assert!((spectral_radius_estimate(rot) - 0.8125f64.sqrt()).abs() < 1e-9);
-        let jordan = nalgebra::DMatrix::from_row_slice(2, 2, &[0.5, 1.0, 0.0, 0.5]);
-        assert!((spectral_radius_estimate(jordan) - 0.5).abs() < 1e-9);
-        let zero = nalgebra::DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
-        assert_eq!(spectral_radius_estimate(zero), 0.0);
-    }
 }
