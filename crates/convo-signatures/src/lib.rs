@@ -29,10 +29,13 @@
 //! * [`tail`] — a set's modal tail (the exact recursion of its slow modes
 //!   beyond the FIR heads): the one evaluation of a pair's whole stored
 //!   kernel, its span, its modes, unit scaling and block-diagonal merges.
+//! * [`fit_tail`](mod@fit_tail) — a fitted modal tail (ERA) for FIR pairs
+//!   that come without a model, within a stated tolerance, its error reported.
 
 pub mod condition;
 mod csv_cell;
 pub mod cuts;
+pub mod fit_tail;
 pub mod import;
 pub mod inspect;
 pub mod io;
