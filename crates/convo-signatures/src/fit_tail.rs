@@ -31,7 +31,7 @@
 //! and is dropped (its coefficient at `k = 1` would be large and cancel).
 //!
 //! **Residues** per pair, by least squares over the pair's own samples
-//! `k ∈ [H, L)` (all of the first 256, 768 more spread evenly over the rest)
+//! `k ∈ [H, L)` (all of the first 256, 512 more spread evenly over the rest)
 //! against the real modal basis `λ^(k−H)`, `ρ^(k−H)·cos((k−H)θ)`,
 //! `ρ^(k−H)·sin((k−H)θ)`. Every input keeps its own copy of the slow state
 //! (the engine's form): `a` is shared (block diagonal: `[λ]` or
@@ -81,7 +81,7 @@ const HANKEL_BLOCKS: usize = 40;
 
 /// Least-squares rows: the first `DENSE` samples of the window, `SPREAD` more spread over the rest.
 const DENSE: usize = 256;
-const SPREAD: usize = 768;
+const SPREAD: usize = 512;
 
 /// A mode below this by the head's end is the head's (module doc).
 const DECAYED: f64 = 1e-5;
@@ -198,6 +198,8 @@ pub enum FitError {
     UnknownPair(String),
     #[error("pair {pair}: tap {index} is {value}, not a finite number; repair the set's kernels")]
     NonFinite { pair: String, index: usize, value: f64 },
+    #[error("pair {pair}: {taps} tap(s) and no step response to speak of: there is no tail to fit; leave it out of --pairs")]
+    NothingToFit { pair: String, taps: usize },
     #[error("pair {pair}: no fitted tail meets --tol {tol:e}: the best found is {best:.3e} of its step-response range {range:.3e} (max abs {abs:.3e}){why}; raise --tol or --max-order, or leave it out of --pairs to keep it FIR")]
     Unmet { pair: String, tol: f64, best: f64, range: f64, abs: f64, why: String },
 }
@@ -307,7 +309,10 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
             continue;
         }
         if s.taps.len() < 4 || ranges[k] == 0.0 {
-            pairs[k].note = format!("stays FIR: {} tap(s), nothing to fit", s.taps.len());
+            if !named.is_empty() {
+                return Err(FitError::NothingToFit { pair: pairs[k].pair.clone(), taps: s.taps.len() });
+            }
+            pairs[k].note = format!("{}: stays FIR: {} tap(s), nothing to fit", pairs[k].pair, s.taps.len());
             continue;
         }
         cands.push(Candidate {
@@ -358,23 +363,7 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
         head *= 2;
     }
 
-    // Pairs named that no trial fitted: the error, with the best found.
     let chosen = best.filter(|b| b.cost < fir && b.coefs.iter().any(Option::is_some));
-    for (ci, c) in cands.iter().enumerate() {
-        let fitted = chosen.as_ref().is_some_and(|b| b.coefs[ci].is_some());
-        if !fitted && !named.is_empty() {
-            let (best, abs) = best_err[ci];
-            let why = if best <= opts.tol { ": the fits that meet it cost more than the FIR kernel" } else { "" };
-            return Err(FitError::Unmet {
-                pair: pairs[c.sig].pair.clone(),
-                tol: opts.tol,
-                best,
-                range: c.range,
-                abs,
-                why: why.into(),
-            });
-        }
-    }
     let mut out = set.clone();
     let mut warnings = Vec::new();
     if let Some(trial) = &chosen {
@@ -426,6 +415,21 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
             abs / c.range,
             c.range
         );
+    }
+    // A pair named in --pairs that is not fitted: the error, with the best found.
+    for (ci, c) in cands.iter().enumerate().filter(|_| !named.is_empty()) {
+        if pairs[c.sig].head.is_none() {
+            let (best, abs) = best_err[ci];
+            let why = if best <= opts.tol { ": the fits that meet it cost more than the FIR kernel" } else { "" };
+            return Err(FitError::Unmet {
+                pair: pairs[c.sig].pair.clone(),
+                tol: opts.tol,
+                best,
+                range: c.range,
+                abs,
+                why: why.into(),
+            });
+        }
     }
     if out.tail.as_ref().is_some_and(|t| t.rows.is_empty()) {
         out.tail = None;
@@ -519,7 +523,9 @@ fn era(cands: &[Candidate], head: usize, stride: usize, max_order: usize, longes
     outs.sort_unstable();
     outs.dedup();
     let (m, p) = (ins.len(), outs.len());
-    let nb = ((longest - head).saturating_sub(1) / stride).div_ceil(2).min(HANKEL_BLOCKS);
+    // Enough blocks for the order asked (and some), at most HANKEL_BLOCKS.
+    let want = 2 * max_order + 4;
+    let nb = ((longest - head).saturating_sub(1) / stride).div_ceil(2).min(want.min(HANKEL_BLOCKS));
     if nb < 2 {
         return Vec::new();
     }
@@ -547,14 +553,13 @@ fn era(cands: &[Candidate], head: usize, stride: usize, max_order: usize, longes
     let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) else { return Vec::new() };
     let sv = &svd.singular_values;
     let mut all = Vec::new();
-    for n in 1..=max_order.min(sv.len()) {
+    let top = max_order.min(sv.len());
+    let core = u.columns(0, top).transpose() * &h1 * vt.rows(0, top).transpose();
+    for n in 1..=top {
         if sv[n - 1] <= sv[0] * 1e-13 {
             break;
         }
-        let un = u.columns(0, n);
-        let vn = vt.rows(0, n).transpose();
         let si = DVector::from_fn(n, |k, _| 1.0 / sv[k].sqrt());
-        let core = un.transpose() * &h1 * vn;
         let a = DMatrix::from_fn(n, n, |r, c| si[r] * core[(r, c)] * si[c]);
         let Some(schur) = nalgebra::Schur::try_new(a, f64::EPSILON, 1000 * n) else { continue };
         all.push(stable_modes(schur.complex_eigenvalues().as_slice(), stride, head, longest));
@@ -636,16 +641,34 @@ fn residues(c: &Candidate, head: usize, modes: &[Mode]) -> Option<Vec<f64>> {
         ks.extend((0..take).map(|i| DENSE + (i * rest) / take));
         ks.dedup();
     }
-    let mut x = DMatrix::zeros(ks.len(), n);
-    let mut row = vec![0.0; n];
-    for (r, &q) in ks.iter().enumerate() {
-        basis(modes, q, &mut row);
-        x.row_mut(r).copy_from(&DVector::from_row_slice(&row).transpose());
+    let mut rows = vec![0.0; ks.len() * n];
+    for (row, &q) in rows.chunks_exact_mut(n).zip(&ks) {
+        basis(modes, q, row);
     }
-    let y = DVector::from_iterator(ks.len(), ks.iter().map(|&q| c.v[head + q]));
-    let svd = nalgebra::SVD::try_new(x, true, true, f64::EPSILON, 10_000)?;
-    let eps = svd.singular_values.max() * 1e-13;
-    let r = svd.solve(&y, eps).ok()?;
+    let x = DMatrix::from_row_slice(ks.len(), n, &rows);
+    let mut y = DVector::from_iterator(ks.len(), ks.iter().map(|&q| c.v[head + q]));
+    // Householder QR; a rank-deficient basis (modes found twice) by the SVD's minimum-norm solution.
+    let r = if ks.len() >= n {
+        let qr = x.clone().qr();
+        let rr = qr.r();
+        let diag = rr.diagonal().map(f64::abs);
+        if diag.min() > diag.max() * 1e-10 {
+            qr.q_tr_mul(&mut y);
+            rr.solve_upper_triangular(&y.rows(0, n).into_owned())
+        } else {
+            None
+        }
+    } else {
+        None
+    };
+    let r = match r {
+        Some(r) => r,
+        None => {
+            let svd = nalgebra::SVD::try_new(x, true, true, f64::EPSILON, 10_000)?;
+            let eps = svd.singular_values.max() * 1e-13;
+            svd.solve(&y, eps).ok()?
+        }
+    };
     r.iter().all(|v| v.is_finite()).then(|| r.as_slice().to_vec())
 }
 
