@@ -30,6 +30,8 @@ enum Command {
     Import(cmd::import::Args),
     /// Re-express a set's channel in another unit, or scale it.
     Convert(cmd::convert::Args),
+    /// Fit a modal tail to a set's FIR pairs (imported, drawn, edited) within a tolerance, the error reported.
+    FitTail(cmd::fit_tail::Args),
     /// Libraries: a baseline set and named configurations overriding some of its pairs.
     Library(cmd::library::Args),
     /// Run inputs from a CSV file through a set (batch, same engine as real time).
@@ -73,6 +75,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => cmd::bench::run(a),
         Command::Import(a) => cmd::import::run(a),
         Command::Convert(a) => cmd::convert::run(a),
+        Command::FitTail(a) => cmd::fit_tail::run(a),
         Command::Library(a) => cmd::library::run(a),
         Command::Simulate(a) => cmd::simulate::run(a),
         Command::Turbulence(a) => cmd::turbulence::run(a),

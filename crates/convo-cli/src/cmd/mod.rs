@@ -8,6 +8,7 @@ pub mod cues;
 pub mod demo;
 pub mod edit;
 pub mod experiment;
+pub mod fit_tail;
 pub mod fly;
 pub mod import;
 pub mod inspect;
