@@ -679,7 +679,27 @@ fn measure(c: &Candidate, head: usize, modes: &[Mode], coefs: &[f64]) -> (f64, f
     let mut state: Vec<(f64, f64)> = modes.iter().map(|_| (1.0, 0.0)).collect();
     let mut acc = [0.0f64; 4];
     let (mut worst, mut l1) = (0.0f64, 0.0f64);
+    let len = c.v.len();
     for k in head..c.eval {
+        // Past the data, once the modes have died the error no longer changes at order 0, and
+        // only integrates at higher orders (no O(n) work per cycle over a long horizon).
+        if k >= len && (k - len) % 64 == 0 {
+            let mut at = 0;
+            let mut left = 0.0;
+            for (m, st) in modes.iter().zip(&state) {
+                let size = st.0.abs() + st.1.abs();
+                left += coefs[at..at + m.states()].iter().map(|c| c.abs() * size).sum::<f64>();
+                at += m.states();
+            }
+            if left <= 1e-20 * c.range {
+                if c.order > 0 {
+                    for _ in k..c.eval {
+                        worst = worst.max(integrate(&mut acc, c.order, 0.0).abs());
+                    }
+                }
+                break;
+            }
+        }
         let mut t = 0.0;
         let mut at = 0;
         for (m, st) in modes.iter().zip(state.iter_mut()) {
