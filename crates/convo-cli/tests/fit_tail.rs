@@ -70,7 +70,8 @@ fn fit_tail_writes_a_tailed_set_that_simulates_within_its_reported_error() {
     std::fs::write(d.join("in.csv"), csv).unwrap();
     for set in ["f.set", "t.set"] {
         let out = format!("{set}.csv");
-        let (ok, text) = convo(d, &["simulate", "--set", set, "--input", "in.csv", "--output", &out, "--engine"]);
+        let (ok, text) =
+            convo(d, &["simulate", "--set", set, "--input", "in.csv", "--output", &out, "--engine"]);
         assert!(ok, "{text}");
     }
     let (a, b) = (column(&d.join("f.set.csv")), column(&d.join("t.set.csv")));
@@ -85,8 +86,10 @@ fn fit_tail_writes_a_tailed_set_that_simulates_within_its_reported_error() {
     assert!(!ok && text.contains("--tol 0: the tolerance must be a positive"), "{text}");
     let (ok, text) = convo(d, &["fit-tail", "f.set", "--tol", "1e-6", "-o", "z.set"]);
     assert!(!ok && text.contains("--beyond"), "{text}");
-    let (ok, text) =
-        convo(d, &["fit-tail", "f.set", "--tol", "1e-6", "--beyond", "model", "--max-order", "0", "-o", "z.set"]);
+    let (ok, text) = convo(
+        d,
+        &["fit-tail", "f.set", "--tol", "1e-6", "--beyond", "model", "--max-order", "0", "-o", "z.set"],
+    );
     assert!(!ok && text.contains("--max-order 0"), "{text}");
     let (ok, text) = convo(d, &["fit-tail", "t.set", "--tol", "1e-6", "--beyond", "model", "-o", "z.set"]);
     assert!(!ok && text.contains("already has a modal tail"), "{text}");

@@ -156,7 +156,12 @@ mod tests {
     use super::*;
 
     fn tail(n: usize, a: Vec<f64>) -> ModalTail {
-        ModalTail { n_states: n, a, b: vec![1.0; n], rows: vec![TailRow { input: 0, output: 0, c: vec![1.0; n] }] }
+        ModalTail {
+            n_states: n,
+            a,
+            b: vec![1.0; n],
+            rows: vec![TailRow { input: 0, output: 0, c: vec![1.0; n] }],
+        }
     }
 
     #[test]

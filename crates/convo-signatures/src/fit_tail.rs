@@ -194,7 +194,9 @@ pub enum FitError {
     Horizon(f64),
     #[error("set `{0}` already has a modal tail (from a model: exact); fit-tail fits FIR-only sets (imported, drawn, edited); keep the exact tail")]
     HasTail(String),
-    #[error("--pairs {0}: no such pair in the set (pairs are named INPUT->OUTPUT; `convo inspect` lists them)")]
+    #[error(
+        "--pairs {0}: no such pair in the set (pairs are named INPUT->OUTPUT; `convo inspect` lists them)"
+    )]
     UnknownPair(String),
     #[error("pair {pair}: tap {index} is {value}, not a finite number; repair the set's kernels")]
     NonFinite { pair: String, index: usize, value: f64 },
@@ -399,7 +401,8 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
                 }
             }
             p.max_abs = abs;
-            p.note = format!("{}: stays FIR: the assembled tail misses --tol ({:.3e})", p.pair, abs / c.range);
+            p.note =
+                format!("{}: stays FIR: the assembled tail misses --tol ({:.3e})", p.pair, abs / c.range);
             warnings.push(p.note.clone());
             continue;
         }
@@ -420,7 +423,8 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
     for (ci, c) in cands.iter().enumerate().filter(|_| !named.is_empty()) {
         if pairs[c.sig].head.is_none() {
             let (best, abs) = best_err[ci];
-            let why = if best <= opts.tol { ": the fits that meet it cost more than the FIR kernel" } else { "" };
+            let why =
+                if best <= opts.tol { ": the fits that meet it cost more than the FIR kernel" } else { "" };
             return Err(FitError::Unmet {
                 pair: pairs[c.sig].pair.clone(),
                 tol: opts.tol,
@@ -436,13 +440,15 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
         out.signatures = set.signatures.clone();
     }
     let n_states = out.tail.as_ref().map_or(0, |t| t.n_states);
-    let cost_after =
-        out.signatures.iter().map(|s| s.taps.len()).sum::<usize>() + out.tail.as_ref().map_or(0, macs_per_cycle);
+    let cost_after = out.signatures.iter().map(|s| s.taps.len()).sum::<usize>()
+        + out.tail.as_ref().map_or(0, macs_per_cycle);
     let outputs = output_errors(set, &pairs, &ranges);
     let fitted: Vec<&PairFit> = pairs.iter().filter(|p| p.head.is_some()).collect();
     let worst = fitted.iter().max_by(|a, b| a.relative().total_cmp(&b.relative()));
     let beyond = match opts.beyond {
-        Beyond::Model => "beyond the data each fitted pair follows the fitted model (--beyond model)".to_string(),
+        Beyond::Model => {
+            "beyond the data each fitted pair follows the fitted model (--beyond model)".to_string()
+        }
         Beyond::Data => format!(
             "checked over {} s against the FIR kernels ending at their last taps (--beyond data)",
             opts.horizon_s
@@ -467,7 +473,11 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
     )];
     if let Some(trial) = &chosen {
         let modes: Vec<String> = trial.modes.iter().map(Mode::describe).collect();
-        steps.push(format!("tail fit modes (eigenvalues of a, per cycle of {} s): {}", set.dt, modes.join(", ")));
+        steps.push(format!(
+            "tail fit modes (eigenvalues of a, per cycle of {} s): {}",
+            set.dt,
+            modes.join(", ")
+        ));
     }
     steps.extend(cands.iter().map(|c| format!("tail fit {}", pairs[c.sig].note)));
     steps.extend(outputs.iter().map(|o| {

@@ -41,7 +41,10 @@ fn set(pairs: Vec<(usize, usize, Vec<f64>)>, orders: Vec<u8>) -> SignatureSet {
         inputs: vec![Channel::new("u", "in"), Channel::new("g", "ft/s")],
         outputs: (0..orders.len()).map(|i| Channel::new(format!("y{i}"), "deg")).collect(),
         output_order: orders,
-        signatures: pairs.into_iter().map(|(input, output, taps)| Signature { input, output, taps }).collect(),
+        signatures: pairs
+            .into_iter()
+            .map(|(input, output, taps)| Signature { input, output, taps })
+            .collect(),
         provenance: Provenance { source: "test".into(), ..Provenance::default() },
         tail: None,
     }
@@ -73,7 +76,10 @@ fn step_error(a: &[f64], b: &[f64], r: usize) -> f64 {
 #[test]
 fn known_modal_kernels_are_recovered_and_carried_far_past_the_window() {
     // 600 taps (30 s) of each, fitted; then read over 6000 cycles (300 s).
-    let s = set(vec![(0, 0, sampled(modal, 600)), (0, 1, sampled(ring, 600)), (1, 1, sampled(ramp, 600))], vec![0, 0]);
+    let s = set(
+        vec![(0, 0, sampled(modal, 600)), (0, 1, sampled(ring, 600)), (1, 1, sampled(ramp, 600))],
+        vec![0, 0],
+    );
     let fit = fit_tail(&s, &opts(1e-9, Beyond::Model)).unwrap();
     let tail = fit.set.tail.as_ref().expect("a tail");
     assert!(fit.pairs.iter().all(|p| p.head.is_some()), "{:#?}", fit.pairs);
@@ -92,13 +98,19 @@ fn known_modal_kernels_are_recovered_and_carried_far_past_the_window() {
     }
     assert!(fit.cost_after < fit.cost_before / 5, "{} against {}", fit.cost_after, fit.cost_before);
     // The report is the measured one: the test's own step error over the data.
-    for (p, (sig, f)) in fit.pairs.iter().zip(fit.set.signatures.iter().zip([modal as fn(usize) -> f64, ring, ramp])) {
+    for (p, (sig, f)) in
+        fit.pairs.iter().zip(fit.set.signatures.iter().zip([modal as fn(usize) -> f64, ring, ramp]))
+    {
         let v = stored_kernel(&fit.set, sig, 600);
         let mine = step_error(&v, &sampled(f, 600), 0);
         assert!((p.max_abs - mine).abs() <= 1e-12 + 1e-6 * mine, "{}: {} against {mine}", p.pair, p.max_abs);
         assert!(p.relative() <= 1e-9);
     }
-    assert!(fit.set.provenance.steps.iter().any(|l| l.contains("tail fit u->y0: head")), "{:?}", fit.set.provenance);
+    assert!(
+        fit.set.provenance.steps.iter().any(|l| l.contains("tail fit u->y0: head")),
+        "{:?}",
+        fit.set.provenance
+    );
 }
 
 #[test]
@@ -170,7 +182,10 @@ fn a_hand_drawn_shape_fits_within_the_tolerance_or_stays_fir() {
 #[test]
 fn a_fitted_set_flies_in_the_engine_within_its_reported_error_of_the_fir_original() {
     let n = 2000;
-    let s = set(vec![(0, 0, sampled(modal, 400)), (0, 1, sampled(ring, 600)), (1, 1, sampled(modal, 500))], vec![0, 0]);
+    let s = set(
+        vec![(0, 0, sampled(modal, 400)), (0, 1, sampled(ring, 600)), (1, 1, sampled(modal, 500))],
+        vec![0, 0],
+    );
     let o = FitOptions { horizon_s: n as f64 * 0.05, ..opts(1e-6, Beyond::Data) };
     let fit = fit_tail(&s, &o).unwrap();
     assert!(fit.set.tail.is_some(), "{}", fit.summary);
@@ -203,7 +218,13 @@ fn a_fitted_set_flies_in_the_engine_within_its_reported_error_of_the_fir_origina
     // Beyond the data the fit ends with the FIR kernel, to the tolerance over the horizon.
     for (sig, p) in fit.set.signatures.iter().zip(&fit.pairs).filter(|(_, p)| p.head.is_some()) {
         let v = stored_kernel(&fit.set, sig, n);
-        let orig: Vec<f64> = s.signatures.iter().find(|o| o.input == sig.input && o.output == sig.output).unwrap().taps.clone();
+        let orig: Vec<f64> = s
+            .signatures
+            .iter()
+            .find(|o| o.input == sig.input && o.output == sig.output)
+            .unwrap()
+            .taps
+            .clone();
         let padded: Vec<f64> = (0..n).map(|k| orig.get(k).copied().unwrap_or(0.0)).collect();
         assert!(step_error(&v, &padded, 0) <= 1e-6 * p.range, "{}", p.pair);
     }
@@ -228,13 +249,19 @@ fn bad_options_and_inputs_are_refused_by_name() {
     assert!(e.to_string().starts_with("--max-order 0"), "{e}");
     let e = fit_tail(&s, &FitOptions { horizon_s: 0.0, ..opts(1e-3, Beyond::Data) }).unwrap_err();
     assert!(e.to_string().starts_with("--horizon 0"), "{e}");
-    let e = fit_tail(&s, &FitOptions { pairs: vec!["u->nope".into()], ..opts(1e-3, Beyond::Model) }).unwrap_err();
+    let e =
+        fit_tail(&s, &FitOptions { pairs: vec!["u->nope".into()], ..opts(1e-3, Beyond::Model) }).unwrap_err();
     assert_eq!(e, FitError::UnknownPair("u->nope".into()));
     let mut bad = s.clone();
     bad.signatures[0].taps[17] = f64::NAN;
     let e = fit_tail(&bad, &opts(1e-3, Beyond::Model)).unwrap_err();
     assert!(e.to_string().starts_with("pair u->y0: tap 17 is NaN"), "{e}");
     let mut tailed = s.clone();
-    tailed.tail = Some(ModalTail { n_states: 1, a: vec![0.5], b: vec![1.0, 0.0], rows: vec![TailRow { input: 0, output: 0, c: vec![1.0] }] });
+    tailed.tail = Some(ModalTail {
+        n_states: 1,
+        a: vec![0.5],
+        b: vec![1.0, 0.0],
+        rows: vec![TailRow { input: 0, output: 0, c: vec![1.0] }],
+    });
     assert!(matches!(fit_tail(&tailed, &opts(1e-3, Beyond::Model)), Err(FitError::HasTail(_))));
 }
