@@ -127,7 +127,8 @@ impl ModalTail {
         if n > 0 {
             let rho = spectral_radius_estimate(nalgebra::DMatrix::from_row_slice(n, n, &self.a));
             let growth = rho.powi(GROWTH_CYCLES as i32);
-            if !(growth <= std::f64::consts::E) {
+            // NaN (an infinite estimate) is refused too.
+            if growth.is_nan() || growth > std::f64::consts::E {
                 return Err(TailError::Unstable { growth, cycles: GROWTH_CYCLES });
             }
         }

@@ -693,7 +693,7 @@ fn measure(c: &Candidate, head: usize, modes: &[Mode], coefs: &[f64]) -> (f64, f
     for k in head..c.eval {
         // Past the data, once the modes have died the error no longer changes at order 0, and
         // only integrates at higher orders (no O(n) work per cycle over a long horizon).
-        if k >= len && (k - len) % 64 == 0 {
+        if k >= len && (k - len).is_multiple_of(64) {
             let mut at = 0;
             let mut left = 0.0;
             for (m, st) in modes.iter().zip(&state) {

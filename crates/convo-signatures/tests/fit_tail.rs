@@ -200,7 +200,7 @@ fn a_fitted_set_flies_in_the_engine_within_its_reported_error_of_the_fir_origina
     for (t, f) in inputs.iter().enumerate() {
         engine.respond(f, &mut out);
         // The FIR original, by the convolution sum G_N = Σ_K F_K·w[N − K].
-        for i in 0..2 {
+        for (i, y) in out.iter().enumerate() {
             let mut g = 0.0;
             let mut bound = 1e-12;
             for (sig, p) in s.signatures.iter().zip(&fit.pairs).filter(|(sig, _)| sig.output == i) {
@@ -209,7 +209,7 @@ fn a_fitted_set_flies_in_the_engine_within_its_reported_error_of_the_fir_origina
                 }
                 bound += p.l1;
             }
-            assert!((out[i] - g).abs() <= bound, "cycle {t} y{i}: {} against {g} (bound {bound:e})", out[i]);
+            assert!((y - g).abs() <= bound, "cycle {t} y{i}: {y} against {g} (bound {bound:e})");
         }
         engine.advance();
     }
