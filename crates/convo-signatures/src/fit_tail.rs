@@ -64,6 +64,11 @@
 //! FIR) stays FIR in that candidate, and the candidate that costs least wins.
 //! The chosen tail is assembled and measured again by its own recursion
 //! ([`crate::tail::stored_kernel`]); the numbers reported are those.
+//!
+//! **A set with a tail of its own** (a model's build, one pair then edited
+//! into FIR taps): its rows are kept and not refitted; the fitted block joins
+//! it block-diagonally ([`crate::tail::block_diagonal`]: each row keeps its
+//! own block's kernel exactly), and the cost counts the joined tail.
 
 use crate::tail::{macs_per_cycle, stored_kernel};
 use crate::{Signature, SignatureSet};
@@ -192,8 +197,10 @@ pub enum FitError {
     Order(usize),
     #[error("--horizon {0}: with --beyond data the horizon must be a positive finite number of seconds, at most {MAX_EVAL} cycles")]
     Horizon(f64),
-    #[error("set `{0}` already has a modal tail (from a model: exact); fit-tail fits FIR-only sets (imported, drawn, edited); keep the exact tail")]
-    HasTail(String),
+    #[error(
+        "--pairs {0}: the pair already has a modal tail row (from a model: exact); leave it out of --pairs"
+    )]
+    HasRow(String),
     #[error(
         "--pairs {0}: no such pair in the set (pairs are named INPUT->OUTPUT; `convo inspect` lists them)"
     )]
@@ -269,9 +276,6 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
     } else {
         0
     };
-    if set.tail.is_some() {
-        return Err(FitError::HasTail(set.name.clone()));
-    }
     for s in &set.signatures {
         if let Some((index, &value)) = s.taps.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(FitError::NonFinite { pair: set.pair_name(s), index, value });
@@ -288,8 +292,14 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
     let selected = |k: usize| named.is_empty() || named.contains(&k);
 
     // The pairs' step-response ranges, and the candidates.
-    let ranges: Vec<f64> =
-        set.signatures.iter().map(|s| range(&s.taps, set.output_order[s.output] as usize)).collect();
+    let ranges: Vec<f64> = set
+        .signatures
+        .iter()
+        .map(|s| {
+            let v = stored_kernel(set, s, crate::tail::span(set, s));
+            range(&v, set.output_order[s.output] as usize)
+        })
+        .collect();
     let mut pairs: Vec<PairFit> = set
         .signatures
         .iter()
@@ -310,6 +320,13 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
         if !selected(k) {
             continue;
         }
+        if crate::tail::row(set, s.input, s.output).is_some() {
+            if !named.is_empty() {
+                return Err(FitError::HasRow(pairs[k].pair.clone()));
+            }
+            pairs[k].note = format!("{}: keeps its modal tail row (exact, from a model)", pairs[k].pair);
+            continue;
+        }
         if s.taps.len() < 4 || ranges[k] == 0.0 {
             if !named.is_empty() {
                 return Err(FitError::NothingToFit { pair: pairs[k].pair.clone(), taps: s.taps.len() });
@@ -328,6 +345,9 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
         });
     }
     let fir: usize = set.signatures.iter().map(|s| s.taps.len()).sum();
+    // A set's own tail (a model's, exact) is kept: the fitted one joins it block-diagonally.
+    let base = Base::of(set.tail.as_ref());
+    let before = fir + set.tail.as_ref().map_or(0, macs_per_cycle);
     let longest = cands.iter().map(|c| c.v.len()).max().unwrap_or(0);
 
     // The search (module doc, *Cost and choice*).
@@ -353,7 +373,7 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
                         (rel <= opts.tol && head < c.v.len()).then_some(r)
                     }));
                 }
-                let trial = cost_of(&cands, Trial { head, modes, coefs, cost: 0 }, fir);
+                let trial = cost_of(&cands, Trial { head, modes, coefs, cost: 0 }, fir, &base);
                 if best.as_ref().is_none_or(|b| trial.cost < b.cost) {
                     best = Some(trial);
                 }
@@ -365,8 +385,8 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
         head *= 2;
     }
 
-    let chosen = best.filter(|b| b.cost < fir && b.coefs.iter().any(Option::is_some));
-    let mut out = set.clone();
+    let chosen = best.filter(|b| b.cost < before && b.coefs.iter().any(Option::is_some));
+    let mut out = SignatureSet { tail: None, ..set.clone() };
     let mut warnings = Vec::new();
     if let Some(trial) = &chosen {
         assemble(&mut out, &cands, trial);
@@ -439,6 +459,7 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
         out.tail = None;
         out.signatures = set.signatures.clone();
     }
+    out.tail = merge(set.tail.as_ref(), out.tail.take(), set.inputs.len());
     let n_states = out.tail.as_ref().map_or(0, |t| t.n_states);
     let cost_after = out.signatures.iter().map(|s| s.taps.len()).sum::<usize>()
         + out.tail.as_ref().map_or(0, macs_per_cycle);
@@ -454,17 +475,19 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
             opts.horizon_s
         ),
     };
+    let fitted_states = chosen.as_ref().map_or(0, |c| c.modes.iter().map(Mode::states).sum::<usize>());
+    let own = if base.n > 0 { format!(" beside the set's own {} (exact)", base.n) } else { String::new() };
     let summary = match (&out.tail, worst) {
-        (Some(t), Some(w)) => format!(
-            "fitted tail: {n_states} state(s) read by {} of {} pair(s), heads of {} tap(s); {cost_after} multiply-adds \
-             per cycle (FIR: {fir}); largest error {:.3e} of its step-response range ({}); {beyond}",
-            t.rows.len(),
+        (Some(_), Some(w)) => format!(
+            "fitted tail: {fitted_states} state(s){own} read by {} of {} pair(s), heads of {} tap(s); {cost_after} \
+             multiply-adds per cycle (before: {before}); largest error {:.3e} of its step-response range ({}); {beyond}",
+            fitted.len(),
             pairs.len(),
             chosen.as_ref().map_or(0, |c| c.head),
             w.relative(),
             w.pair
         ),
-        _ => format!("no pair fitted at --tol {:e}: the set stays FIR ({fir} multiply-adds per cycle)", opts.tol),
+        _ => format!("no pair fitted at --tol {:e}: the set is unchanged ({before} multiply-adds per cycle)", opts.tol),
     };
     let mut steps = vec![format!(
         "tail fit (ERA of the kernels after the head, stable modes only, residues by least squares) at --tol {:e} \
@@ -491,7 +514,7 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
     }));
     out.provenance.steps.extend(steps);
     out.provenance.warnings.extend(warnings.iter().cloned());
-    Ok(Fitted { set: out, pairs, outputs, n_states, cost_before: fir, cost_after, summary, warnings })
+    Ok(Fitted { set: out, pairs, outputs, n_states, cost_before: before, cost_after, summary, warnings })
 }
 
 /// The step response's range `max(0, H) − min(0, H)` of a stored kernel of order `r`.
@@ -734,12 +757,27 @@ fn measure(c: &Candidate, head: usize, modes: &[Mode], coefs: &[f64]) -> (f64, f
     (worst, l1)
 }
 
+/// The set's own tail, as the cost counts it: states, inputs with a row, rows.
+struct Base {
+    n: usize,
+    inputs: Vec<usize>,
+    rows: usize,
+}
+
+impl Base {
+    fn of(tail: Option<&ModalTail>) -> Base {
+        let inputs = tail.map_or(Vec::new(), |t| t.rows.iter().map(|r| r.input).collect());
+        Base { n: tail.map_or(0, |t| t.n_states), inputs, rows: tail.map_or(0, |t| t.rows.len()) }
+    }
+}
+
 /// The trial's multiply-adds per cycle: the fitted pairs' heads, the other
-/// pairs' taps and the tail's dense count (module doc).
-fn cost_of(cands: &[Candidate], mut t: Trial, fir: usize) -> Trial {
-    let n: usize = t.modes.iter().map(Mode::states).sum();
-    let mut inputs = Vec::new();
-    let (mut dropped, mut added) = (0, 0);
+/// pairs' taps and the whole tail's dense count, the set's own states
+/// included (module doc).
+fn cost_of(cands: &[Candidate], mut t: Trial, fir: usize, base: &Base) -> Trial {
+    let n = base.n + t.modes.iter().map(Mode::states).sum::<usize>();
+    let mut inputs = base.inputs.clone();
+    let (mut dropped, mut added, mut rows) = (0, 0, base.rows);
     for (c, r) in cands.iter().zip(t.coefs.iter_mut()) {
         // A pair cheaper as FIR stays FIR.
         if r.is_some() && t.head + n >= c.v.len() {
@@ -747,14 +785,31 @@ fn cost_of(cands: &[Candidate], mut t: Trial, fir: usize) -> Trial {
         }
         if r.is_some() {
             dropped += c.v.len();
-            added += t.head + n;
+            added += t.head;
+            rows += 1;
             inputs.push(c.input);
         }
     }
     inputs.sort_unstable();
     inputs.dedup();
-    t.cost = fir - dropped + added + inputs.len() * (n * n + n);
+    t.cost = fir - dropped + added + if rows > 0 { inputs.len() * (n * n + n) + rows * n } else { 0 };
     t
+}
+
+/// The set's own tail and the fitted one, block-diagonally (each row keeps its block's kernel exactly).
+fn merge(own: Option<&ModalTail>, fitted: Option<ModalTail>, m: usize) -> Option<ModalTail> {
+    let (Some(own), Some(fitted)) = (own, fitted.as_ref()) else { return fitted.or_else(|| own.cloned()) };
+    crate::tail::block_diagonal(&[block(own, m), block(fitted, m)], m)
+}
+
+/// A tail of the set's `m` inputs as a block of [`crate::tail::block_diagonal`], every row kept.
+fn block(tail: &ModalTail, m: usize) -> crate::tail::Block<'_> {
+    crate::tail::Block {
+        tail,
+        n_inputs: m,
+        source_input: (0..m).map(Some).collect(),
+        rows: tail.rows.clone(),
+    }
 }
 
 /// Writes the trial into `set`: the tail, and each fitted pair's head `v − tail` (module doc).

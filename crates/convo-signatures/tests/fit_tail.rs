@@ -257,11 +257,41 @@ fn bad_options_and_inputs_are_refused_by_name() {
     let e = fit_tail(&bad, &opts(1e-3, Beyond::Model)).unwrap_err();
     assert!(e.to_string().starts_with("pair u->y0: tap 17 is NaN"), "{e}");
     let mut tailed = s.clone();
-    tailed.tail = Some(ModalTail {
+    tailed.tail = Some(lag_tail());
+    let named = FitOptions { pairs: vec!["u->y0".into()], ..opts(1e-3, Beyond::Model) };
+    assert_eq!(fit_tail(&tailed, &named).unwrap_err(), FitError::HasRow("u->y0".into()));
+}
+
+/// An exact tail on u->y0 (as a model's build makes): `0.2·0.97^(k−1)·0.5` after the head.
+fn lag_tail() -> ModalTail {
+    ModalTail {
         n_states: 1,
-        a: vec![0.5],
-        b: vec![1.0, 0.0],
-        rows: vec![TailRow { input: 0, output: 0, c: vec![1.0] }],
-    });
-    assert!(matches!(fit_tail(&tailed, &opts(1e-3, Beyond::Model)), Err(FitError::HasTail(_))));
+        a: vec![0.97],
+        b: vec![0.5, 0.0],
+        rows: vec![TailRow { input: 0, output: 0, c: vec![0.2] }],
+    }
+}
+
+#[test]
+fn an_edited_set_keeps_its_exact_tail_and_fits_the_edited_pair_beside_it() {
+    // u->y0 from a model (head and exact tail), g->y1 edited into FIR taps.
+    let mut s = set(vec![(0, 0, vec![0.3, 0.1]), (1, 1, sampled(ring, 600))], vec![0, 0]);
+    s.tail = Some(lag_tail());
+    let fit = fit_tail(&s, &opts(1e-9, Beyond::Model)).unwrap();
+    assert_eq!(fit.pairs[0].head, None);
+    assert!(fit.pairs[0].note.contains("keeps its modal tail row"), "{:?}", fit.pairs[0]);
+    assert!(fit.pairs[1].head.is_some(), "{:?}", fit.pairs[1]);
+    let tail = fit.set.tail.as_ref().unwrap();
+    assert_eq!((tail.n_states, tail.rows.len()), (3, 2));
+    // The exact pair's kernel, written here: taps then 0.1·0.97^(k−1) on top.
+    let v = stored_kernel(&fit.set, &fit.set.signatures[0], 2000);
+    for (k, x) in v.iter().enumerate() {
+        let want = [0.3, 0.1].get(k).copied().unwrap_or(0.0)
+            + if k >= 1 { 0.1 * 0.97f64.powi(k as i32 - 1) } else { 0.0 };
+        assert!((x - want).abs() <= 1e-15, "k {k}: {x} against {want}");
+    }
+    let r = stored_kernel(&fit.set, &fit.set.signatures[1], 6000);
+    let worst = (0..6000).map(|k| (r[k] - ring(k)).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-11, "{worst:e}");
+    assert!(fit.summary.contains("beside the set's own 1 (exact)"), "{}", fit.summary);
 }
