@@ -405,6 +405,10 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
                 );
                 warnings.push(w.clone());
                 w
+            } else if !rel.is_finite() {
+                let w = format!("{}: stays FIR: no stable mode was found in its data", p.pair);
+                warnings.push(w.clone());
+                w
             } else {
                 format!("{}: stays FIR: a tail would cost more than its {} taps", p.pair, c.v.len())
             };
@@ -443,8 +447,13 @@ pub fn fit_tail(set: &SignatureSet, opts: &FitOptions) -> Result<Fitted, FitErro
     for (ci, c) in cands.iter().enumerate().filter(|_| !named.is_empty()) {
         if pairs[c.sig].head.is_none() {
             let (best, abs) = best_err[ci];
-            let why =
-                if best <= opts.tol { ": the fits that meet it cost more than the FIR kernel" } else { "" };
+            let why = if best <= opts.tol {
+                ": the fits that meet it cost more than the FIR kernel"
+            } else if !best.is_finite() {
+                ": no stable mode was found in its data"
+            } else {
+                ""
+            };
             return Err(FitError::Unmet {
                 pair: pairs[c.sig].pair.clone(),
                 tol: opts.tol,
