@@ -93,6 +93,11 @@ fn fit_tail_writes_a_tailed_set_that_simulates_within_its_reported_error() {
     assert!(!ok && text.contains("--max-order 0"), "{text}");
     let (ok, text) = convo(
         d,
+        &["fit-tail", "f.set", "--tol", "1e-6", "--beyond", "model", "--horizon", "60", "-o", "z.set"],
+    );
+    assert!(!ok && text.contains("--horizon applies to --beyond data"), "{text}");
+    let (ok, text) = convo(
+        d,
         &["fit-tail", "t.set", "--tol", "1e-6", "--beyond", "model", "--pairs", "u->y", "-o", "z.set"],
     );
     assert!(!ok && text.contains("--pairs u->y: the pair already has a modal tail row"), "{text}");

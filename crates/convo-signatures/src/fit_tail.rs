@@ -43,7 +43,8 @@
 //! is zero: `e[k] = v_fit[k] − v[k]`, summed `r + 1` times into the step
 //! response (`r` the output's integration order), `E = max_k |Σ^{r+1} e|`
 //! (max abs, the output's unit per the input's), relative to the pair's
-//! step-response range `R = max(0, H) − min(0, H)` over its data. The
+//! step-response range `R = max(0, S) − min(0, S)` over its data (`S` the
+//! step response, the paper's `H((k+1)·dt)`). The
 //! tolerance is `E ≤ tol·R` per pair; `Σ_k |e[k]|` (the largest output error
 //! for any input of unit magnitude, at order 0) is reported beside it.
 //!

@@ -54,6 +54,12 @@ pub fn run(a: Args) -> super::Result {
         BeyondArg::Model => Beyond::Model,
         BeyondArg::Data => Beyond::Data,
     };
+    if matches!(a.beyond, BeyondArg::Model) && a.horizon.is_some() {
+        return Err(
+            "--horizon applies to --beyond data (with --beyond model the fit is measured over the data)"
+                .into(),
+        );
+    }
     let horizon_s = a.horizon.unwrap_or(set.provenance.max_length_s.unwrap_or(600.0));
     let opts = FitOptions { tol: a.tol, max_order: a.max_order, beyond, horizon_s, pairs: a.pairs };
     let fitted = fit_tail(&set, &opts)?;
