@@ -162,7 +162,7 @@ pub use form::{Choice, Form, StrategyKind};
 pub use kernels::Kernels;
 pub use naive::NaiveHistory;
 pub use partitioned::{Layout, Partitioned, PartitionedForm};
-pub use plan::{plan, Candidate, CostModel, Plan};
+pub use plan::{plan, plan_for, Candidate, CostModel, Plan, PlanError, Request};
 pub use spec::{EngineSpec, PairKernel, SpecError, MAX_ORDER};
 pub use split::{Split, SplitForm};
 pub use switch::{EngineState, InputHistory, PartialAnswers, SwitchError};

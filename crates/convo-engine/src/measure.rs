@@ -8,6 +8,10 @@
 //! work it would do in flight. The figures are wall-clock time on a machine
 //! that may be shared: a worst cycle far above the p99 is usually the
 //! scheduler's time slice given to another process, not the engine.
+//! [`least_of`] removes most of that: it flies the same cycles several times
+//! from trim and keeps, cycle by cycle, the least time (every strategy's
+//! schedule is deterministic, so cycle `n` does the same work in each pass):
+//! what the cycles cost, as the planner's cost model predicts it.
 
 use std::time::Instant;
 
@@ -96,4 +100,33 @@ pub fn measure(engine: &mut Engine, cycles: usize) -> CycleTimes {
         advance: Percentiles::of(advance),
         cycle: Percentiles::of(cycle),
     }
+}
+
+/// Flies `engine` from trim `passes` times and keeps, cycle by cycle, the
+/// least respond + advance time of the same `cycles` cycles (module doc),
+/// timed after the longest ring's cycles (so every part of every kernel is
+/// at work): their order statistics, ns.
+pub fn least_of(engine: &mut Engine, cycles: usize, passes: usize) -> Percentiles {
+    let (m, p) = (engine.n_inputs(), engine.n_outputs());
+    let (mut f, mut g) = (vec![0.0; m], vec![0.0; p]);
+    let warm = engine.ring_capacity().iter().copied().max().unwrap_or(0);
+    let mut least = vec![f64::INFINITY; cycles];
+    for _ in 0..passes.max(1) {
+        engine.reset();
+        for n in 0..warm {
+            f.iter_mut().enumerate().for_each(|(j, v)| *v = input(j, n));
+            engine.respond(&f, &mut g);
+            engine.advance();
+        }
+        for (k, t) in least.iter_mut().enumerate() {
+            let n = warm + k;
+            f.iter_mut().enumerate().for_each(|(j, v)| *v = input(j, n));
+            let t0 = Instant::now();
+            engine.respond(&f, &mut g);
+            engine.advance();
+            *t = t.min(t0.elapsed().as_nanos() as f64);
+            std::hint::black_box(&g);
+        }
+    }
+    Percentiles::of(least)
 }

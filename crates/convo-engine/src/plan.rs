@@ -40,19 +40,29 @@
 //! Every candidate layout (head and block sizes) is costed with every
 //! threshold `direct_below` (a pair of at most that many taps is flown whole by
 //! the direct form, where the FFT's fixed costs would not pay) among the
-//! set's kernel lengths; the cheapest predicted mean wins, among those whose
-//! predicted worst cycle is within twice their mean.
+//! set's kernel lengths ([`cost`] costs any one choice); the cheapest
+//! predicted mean wins, among those whose predicted worst cycle is within
+//! twice their mean.
 //!
-//! ## Accuracy
+//! ## Accuracy, and a forced strategy
 //!
-//! Every strategy computes the same sum exactly in real arithmetic; they
+//! The exact strategies compute the same sum in real arithmetic; they
 //! differ only by rounding. The plan reports the rounding bound relative to
 //! `Σ_k |v[k]|·max|F|` of an output: `ε·L` for a direct sum of `L` terms,
 //! `ε·(H + Σ_ℓ 3·log₂(2B_ℓ))` for the partitioned form (a head sum plus one
 //! forward and one inverse transform per level, each `O(ε log n)`), `ε` the
-//! double-precision unit roundoff. Every strategy considered is listed with
-//! its predicted cost and bound ([`Plan::considered`]), as `convo inspect`
-//! prints them.
+//! double-precision unit roundoff. A [`Request`] may allow an error (a
+//! tolerance, relative likewise): then the paper's two-speed split is
+//! considered too (`n` of 2 to 8, heads `n` to 64 taps, costed as the direct
+//! form's taps, [`crate::split`]), with its guaranteed bound as its
+//! [`Candidate::error_bound`], and **no candidate whose bound (rounding plus
+//! approximation) exceeds the tolerance is chosen**; a tolerance below every
+//! bound is an error ([`PlanError::Unattainable`]), not a silent
+//! approximation. A request may instead force a strategy (a flight
+//! configuration's `[engine] strategy`, `convo inspect --strategy`): it is
+//! used whatever its figures, the planner's own candidates costed beside it.
+//! Every strategy considered is listed with its predicted cost and bounds
+//! ([`Plan::considered`]), as `convo inspect` prints them.
 
 use std::sync::OnceLock;
 use std::time::Instant;
@@ -177,6 +187,43 @@ impl CostModel {
     }
 }
 
+/// What a user asks of the plan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Request {
+    /// The error allowed per output, relative to `Σ_j Σ_k |v_ij[k]|·F̂`,
+    /// rounding included: `None` for the exact strategies only (their
+    /// rounding aside); with a tolerance, the two-speed split is considered
+    /// too, and no strategy whose bound exceeds it is chosen.
+    pub tolerance: Option<f64>,
+    /// The largest step of an input from one cycle to the next, relative to
+    /// its largest value `F̂` (`f64::INFINITY` if unknown): it tightens the
+    /// split's bound ([`crate::split`]).
+    pub max_step: f64,
+    /// A strategy forced (`[engine] strategy`, `convo inspect --strategy`):
+    /// used whatever its cost or bound, the others costed beside it.
+    pub force: Option<Choice>,
+}
+
+impl Default for Request {
+    fn default() -> Request {
+        Request { tolerance: None, max_step: f64::INFINITY, force: None }
+    }
+}
+
+/// Why no plan meets a request.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The tolerance is not a positive number.
+    #[error("a tolerance must be a positive number, got {0}")]
+    BadTolerance(f64),
+    /// Every strategy's bound exceeds the tolerance.
+    #[error(
+        "no strategy is within a tolerance of {tolerance:e}: the tightest bound is {best:.1e} ({strategy}); \
+         allow at least that much"
+    )]
+    Unattainable { tolerance: f64, best: f64, strategy: &'static str },
+}
+
 /// A plan: the choice and what the model predicts for it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
@@ -189,14 +236,23 @@ pub struct Plan {
     pub worst_ns: f64,
     /// The direct form's predicted cycle, ns (the baseline).
     pub direct_ns: f64,
-    /// Pairs flown whole by the direct form, and pairs cut into partitions.
+    /// Pairs flown whole by the direct form (or the split's head alone),
+    /// and pairs cut into partitions or split.
     pub direct_pairs: usize,
     pub partitioned_pairs: usize,
     /// Rounding bound relative to `Σ|v|·max|F|` (module doc).
     pub rounding_bound: f64,
+    /// The bound of what the strategy approximates, relative as the
+    /// rounding bound: 0 for the exact strategies, the split's guaranteed
+    /// bound ([`crate::split`]) for a split.
+    pub error_bound: f64,
+    /// True when the strategy was forced ([`Request::force`]).
+    pub forced: bool,
     /// Every strategy considered, the chosen one among them, with its predicted
-    /// cost and bound: the direct form, and the cheapest partitioned layout
-    /// (if any cuts a pair), even when its worst cycle is too high.
+    /// cost and bound: the direct form, the cheapest partitioned layout (if
+    /// any cuts a pair), even when its worst cycle is too high, with a
+    /// tolerance the cheapest split within it (or, if none is, the tightest
+    /// split), and a forced strategy.
     pub considered: Vec<Candidate>,
 }
 
@@ -211,8 +267,23 @@ pub struct Candidate {
     pub worst_ns: f64,
     /// Rounding bound relative to `Σ|v|·max|F|`.
     pub rounding_bound: f64,
+    /// The approximation's bound, relative likewise (0: exact).
+    pub error_bound: f64,
+    /// Pairs cut into partitions or split (the others flown whole).
+    pub cut_pairs: usize,
     /// Why it was not chosen (`None` for the chosen one).
     pub rejected: Option<&'static str>,
+}
+
+impl Candidate {
+    /// Rounding and approximation together: what a tolerance is held to.
+    pub fn bound(&self) -> f64 {
+        self.rounding_bound + self.error_bound
+    }
+
+    fn spiky(&self) -> bool {
+        self.worst_ns > 2.0 * self.mean_ns
+    }
 }
 
 impl Plan {
@@ -220,9 +291,44 @@ impl Plan {
     pub fn prepare(&self, kernels: Kernels) -> crate::Form {
         crate::Form::prepare_choice(kernels, self.choice)
     }
+
+    /// The chosen candidate's bound, rounding and approximation together.
+    pub fn bound(&self) -> f64 {
+        self.rounding_bound + self.error_bound
+    }
+
+    fn of(
+        kernels: &Kernels,
+        c: &Candidate,
+        direct_ns: f64,
+        forced: bool,
+        considered: Vec<Candidate>,
+    ) -> Plan {
+        Plan {
+            choice: c.choice,
+            layout: c.layout.clone(),
+            mean_ns: c.mean_ns,
+            worst_ns: c.worst_ns,
+            direct_ns,
+            direct_pairs: kernels.n_pairs() - c.cut_pairs,
+            partitioned_pairs: c.cut_pairs,
+            rounding_bound: c.rounding_bound,
+            error_bound: c.error_bound,
+            forced,
+            considered,
+        }
+    }
 }
 
-/// Predicted `(mean, worst)` ns of `layout` with pairs up to `direct_below` whole.
+/// The double-precision unit roundoff.
+const EPS: f64 = f64::EPSILON / 2.0;
+
+fn longest(kernels: &Kernels) -> usize {
+    kernels.capacity.iter().copied().max().unwrap_or(1)
+}
+
+/// Predicted `(mean, worst)` ns of `layout` with pairs up to `direct_below`
+/// whole, without the modal tail, and the pairs cut.
 fn partitioned_cost(
     k: &Kernels,
     layout: &Layout,
@@ -266,86 +372,166 @@ fn partitioned_cost(
     (mean, mean + largest_item, cut)
 }
 
-/// Chooses the strategy for `kernels` (module doc).
-pub fn plan(kernels: &Kernels, model: &CostModel) -> Plan {
-    let eps = f64::EPSILON / 2.0;
-    let longest = kernels.capacity.iter().copied().max().unwrap_or(1);
+/// `Σ_j Σ_k |v_ij[k]|` of every output: what the bounds are relative to.
+fn output_scale(kernels: &Kernels) -> Vec<f64> {
+    let mut scale = vec![0.0; kernels.n_outputs()];
+    for (output, _, v) in kernels.iter() {
+        scale[output] += v.iter().map(|x| x.abs()).sum::<f64>();
+    }
+    scale
+}
+
+/// The predicted cost and bounds of flying `kernels` by `choice`, without
+/// choosing anything: what [`plan_for`] compares, and what a forced
+/// strategy costs. `max_step` as in [`Request::max_step`].
+pub fn cost(kernels: &Kernels, choice: Choice, model: &CostModel, max_step: f64) -> Candidate {
     // The modal tail runs beside every strategy: the same cost in each (module doc).
     let tail_ns = model.tap_ns * kernels.tail_multiply_adds() as f64;
-    let direct_ns = model.tap_ns * kernels.total_taps() as f64 + tail_ns;
-    let direct = Candidate {
-        choice: Choice { kind: StrategyKind::Direct, direct_below: 0 },
-        layout: None,
-        mean_ns: direct_ns,
-        worst_ns: direct_ns,
-        rounding_bound: eps * longest as f64,
-        rejected: None,
+    let direct_rounding = EPS * longest(kernels) as f64;
+    let (mean, worst, rounding_bound, error_bound, cut, layout) = match choice.kind {
+        StrategyKind::Direct => {
+            let ns = model.tap_ns * kernels.total_taps() as f64;
+            (ns, ns, direct_rounding, 0.0, 0, None)
+        }
+        StrategyKind::Partitioned { first_block, max_block } => {
+            let layout = Layout::plan(longest(kernels), first_block, max_block);
+            let (mean, worst, cut) = partitioned_cost(kernels, &layout, choice.direct_below, model);
+            let levels: f64 = layout.levels().iter().map(|l| 3.0 * ((2 * l.block) as f64).log2()).sum();
+            let rounding = EPS * (choice.direct_below.max(layout.head()) as f64 + levels);
+            (mean, worst, rounding, 0.0, cut, Some(layout))
+        }
+        StrategyKind::Split { n, head } => {
+            let (mean, worst, bound, cut) = crate::split::candidate(kernels, n.max(1), head, max_step);
+            let relative = bound
+                .iter()
+                .zip(output_scale(kernels))
+                .map(|(b, s)| if s > 0.0 { b / s } else { 0.0 })
+                .fold(0.0, f64::max);
+            (model.tap_ns * mean, model.tap_ns * worst, direct_rounding, relative, cut, None)
+        }
     };
+    Candidate {
+        choice,
+        layout,
+        mean_ns: mean + tail_ns,
+        worst_ns: worst + tail_ns,
+        rounding_bound,
+        error_bound,
+        cut_pairs: cut,
+        rejected: None,
+    }
+}
+
+/// Chooses the exact strategy for `kernels`: [`plan_for`] with no
+/// tolerance and nothing forced (module doc).
+pub fn plan(kernels: &Kernels, model: &CostModel) -> Plan {
+    plan_for(kernels, model, &Request::default()).expect("the exact plan always exists")
+}
+
+/// Of the candidates that cut a pair: the cheapest by (spiky, mean) among
+/// those `within` the tolerance, and the tightest bound among the others.
+fn cheapest(
+    candidates: impl Iterator<Item = Candidate>,
+    within: impl Fn(&Candidate) -> bool,
+) -> (Option<Candidate>, Option<Candidate>) {
+    let (mut best, mut tightest): (Option<Candidate>, Option<Candidate>) = (None, None);
+    for c in candidates.filter(|c| c.cut_pairs > 0) {
+        if within(&c) {
+            if best.as_ref().is_none_or(|b| (c.spiky(), c.mean_ns) < (b.spiky(), b.mean_ns)) {
+                best = Some(c);
+            }
+        } else if tightest.as_ref().is_none_or(|t| c.bound() < t.bound()) {
+            tightest = Some(c);
+        }
+    }
+    (best, tightest)
+}
+
+/// Chooses the strategy for `kernels` under `request` (module doc): among
+/// the candidates within the tolerance whose predicted worst cycle is within
+/// twice their mean, the cheapest predicted mean; a forced strategy whatever
+/// its figures. Fails only for a tolerance no strategy meets (or not a
+/// positive number), never with a forced strategy.
+pub fn plan_for(kernels: &Kernels, model: &CostModel, request: &Request) -> Result<Plan, PlanError> {
+    if let Some(t) = request.tolerance {
+        if !(t > 0.0) {
+            return Err(PlanError::BadTolerance(t));
+        }
+    }
+    let within = |c: &Candidate| request.tolerance.is_none_or(|t| c.bound() <= t);
+    let direct =
+        cost(kernels, Choice { kind: StrategyKind::Direct, direct_below: 0 }, model, request.max_step);
+    let direct_ns = direct.mean_ns;
     let mut lengths: Vec<usize> = kernels.pairs.iter().map(|p| p.len).collect();
     lengths.push(0);
     lengths.sort_unstable();
     lengths.dedup();
-    // The cheapest partitioned candidate, and how many pairs it cuts.
-    let mut cheapest: Option<(Candidate, usize)> = None;
-    for first in [8, 16, 32, 64, 128] {
-        for max in [64, 128, 256, 512, 1024, 2048] {
-            if max < first || 2 * first >= longest {
-                continue;
-            }
-            let layout = Layout::plan(longest, first, max);
-            for &below in &lengths {
-                let (mean, worst, cut) = partitioned_cost(kernels, &layout, below, model);
-                let (mean, worst) = (mean + tail_ns, worst + tail_ns);
-                if cut == 0 {
-                    continue;
-                }
-                // Among layouts whose worst cycle is within 2× the mean, the
-                // cheapest mean; a spiky layout only if there is no other.
-                let spiky = worst > 2.0 * mean;
-                if let Some((c, _)) = &cheapest {
-                    if (spiky, mean) >= (c.worst_ns > 2.0 * c.mean_ns, c.mean_ns) {
-                        continue;
-                    }
-                }
-                let levels: f64 = layout.levels().iter().map(|l| 3.0 * ((2 * l.block) as f64).log2()).sum();
-                let candidate = Candidate {
-                    choice: Choice {
-                        kind: StrategyKind::Partitioned { first_block: first, max_block: max },
-                        direct_below: below,
-                    },
-                    layout: Some(layout.clone()),
-                    mean_ns: mean,
-                    worst_ns: worst,
-                    rounding_bound: eps * (below.max(layout.head()) as f64 + levels),
-                    rejected: None,
-                };
-                cheapest = Some((candidate, cut));
-            }
-        }
-    }
+    let long = longest(kernels);
+    let layouts = [8, 16, 32, 64, 128].into_iter().flat_map(|first| {
+        [64, 128, 256, 512, 1024, 2048]
+            .into_iter()
+            .filter(move |&max| max >= first && 2 * first < long)
+            .map(move |max| StrategyKind::Partitioned { first_block: first, max_block: max })
+    });
+    let partitioned = layouts.flat_map(|kind| {
+        lengths
+            .iter()
+            .map(move |&below| cost(kernels, Choice { kind, direct_below: below }, model, request.max_step))
+    });
+    let (cut, cut_outside) = cheapest(partitioned, within);
     let mut considered = vec![direct];
-    let mut chosen = (0, 0);
-    if let Some((mut c, cut)) = cheapest {
-        if c.worst_ns > 2.0 * c.mean_ns {
-            c.rejected = Some("its worst cycle exceeds twice its mean");
-        } else if c.mean_ns >= direct_ns {
-            c.rejected = Some("not cheaper than the direct form");
+    considered.extend(cut.or(cut_outside));
+    if request.tolerance.is_some() {
+        let splits = [2, 3, 4, 5, 6, 8].into_iter().flat_map(|n| {
+            [n, 8, 16, 32, 64].into_iter().filter(move |&h| h >= n).map(move |head| {
+                cost(
+                    kernels,
+                    Choice { kind: StrategyKind::Split { n, head }, direct_below: 0 },
+                    model,
+                    request.max_step,
+                )
+            })
+        });
+        let (split, tightest) = cheapest(splits, within);
+        considered.extend(split.or(tightest));
+    }
+    // The planner's choice: the cheapest eligible mean.
+    let eligible = |c: &Candidate| within(c) && !c.spiky();
+    let chosen = (0..considered.len())
+        .filter(|&i| eligible(&considered[i]))
+        .min_by(|&a, &b| considered[a].mean_ns.total_cmp(&considered[b].mean_ns));
+    for (i, c) in considered.iter_mut().enumerate() {
+        c.rejected = if Some(i) == chosen {
+            None
+        } else if !within(c) {
+            Some("its error bound exceeds the tolerance")
+        } else if c.spiky() {
+            Some("its worst cycle exceeds twice its mean")
         } else {
-            considered[0].rejected = Some("dearer than the partitioned form");
-            chosen = (1, cut);
+            Some("dearer than the chosen strategy")
+        };
+    }
+    if let Some(force) = request.force {
+        let forced = cost(kernels, force, model, request.max_step);
+        for c in considered.iter_mut() {
+            c.rejected = Some(if c.rejected.is_none() {
+                "the planner's choice, but a strategy is forced"
+            } else {
+                "a strategy is forced"
+            });
         }
-        considered.push(c);
+        considered.push(forced.clone());
+        return Ok(Plan::of(kernels, &forced, direct_ns, true, considered));
     }
-    let c = considered[chosen.0].clone();
-    Plan {
-        choice: c.choice,
-        layout: c.layout,
-        mean_ns: c.mean_ns,
-        worst_ns: c.worst_ns,
-        direct_ns,
-        direct_pairs: kernels.n_pairs() - chosen.1,
-        partitioned_pairs: chosen.1,
-        rounding_bound: c.rounding_bound,
-        considered,
-    }
+    let Some(chosen) = chosen else {
+        let tightest =
+            considered.iter().min_by(|a, b| a.bound().total_cmp(&b.bound())).expect("the direct form");
+        return Err(PlanError::Unattainable {
+            tolerance: request.tolerance.unwrap_or(0.0),
+            best: tightest.bound(),
+            strategy: tightest.choice.kind.name(),
+        });
+    };
+    let c = considered[chosen].clone();
+    Ok(Plan::of(kernels, &c, direct_ns, false, considered))
 }

@@ -124,9 +124,8 @@
 //! the plan's rounding bound), is within the tolerance the user allows.
 
 use crate::direct::{fold_group, DirectForm, FUSE};
-use crate::form::Choice;
 use crate::switch::{PartialAnswers, SwitchError};
-use crate::{CostModel, EngineSpec, Kernels, Load, PairKernel, Plan, Strategy, StrategyKind};
+use crate::{CostModel, EngineSpec, Kernels, Load, PairKernel, Plan, Strategy};
 
 /// One split pair: its place in the whole kernels and in the coarse taps.
 #[derive(Clone, Debug)]
@@ -271,70 +270,27 @@ impl SplitForm {
 /// The plan for `kernels` when the user allows an error of `tolerance`
 /// relative to `Σ|v|·F̂` per output, for inputs changing by at most
 /// `max_step / F̂` per cycle (`f64::INFINITY` if unknown): [`crate::plan()`]'s
-/// exact choice, or a cheaper split within the tolerance (module doc). Returns
-/// the plan and its error bound (0 for an exact strategy, rounding aside).
+/// exact choice, or a cheaper split within the tolerance (module doc;
+/// [`crate::plan::plan_for`] with that tolerance, the exact plan if none is
+/// met). Returns the plan and its split's error bound (0 for an exact
+/// strategy, rounding aside).
 pub fn plan_within(kernels: &Kernels, model: &CostModel, tolerance: f64, max_step: f64) -> (Plan, f64) {
-    let exact = crate::plan(kernels, model);
-    let mut best = (exact, 0.0);
-    if tolerance.is_nan() || tolerance <= 0.0 {
-        return best;
-    }
-    let p = kernels.n_outputs();
-    let mut scale = vec![0.0; p];
-    for (output, _, v) in kernels.iter() {
-        scale[output] += v.iter().map(|x| x.abs()).sum::<f64>();
-    }
-    for n in [2, 3, 4, 5, 6, 8] {
-        for head in [n, 8, 16, 32, 64].into_iter().filter(|&h| h >= n) {
-            let (mean, worst, bound, split) = candidate(kernels, n, head, max_step);
-            let relative =
-                bound.iter().zip(&scale).map(|(b, s)| if *s > 0.0 { b / s } else { 0.0 }).fold(0.0, f64::max);
-            // The modal tail, if any, runs beside the split as beside the exact plan.
-            let tail = kernels.tail_multiply_adds() as f64;
-            let (mean_ns, worst_ns) = (model.tap_ns * (mean + tail), model.tap_ns * (worst + tail));
-            if split == 0 || relative > tolerance || mean_ns >= best.0.mean_ns || worst_ns > 2.0 * mean_ns {
-                continue;
-            }
-            let longest = kernels.capacity.iter().copied().max().unwrap_or(1);
-            let choice = Choice { kind: StrategyKind::Split { n, head }, direct_below: 0 };
-            let rounding_bound = f64::EPSILON / 2.0 * longest as f64;
-            // What was considered: the exact candidates, and the splits that were
-            // cheaper in turn (each replaced by the next cheaper one), then this one.
-            let mut considered = std::mem::take(&mut best.0.considered);
-            for c in considered.iter_mut().filter(|c| c.rejected.is_none()) {
-                c.rejected = Some("a cheaper split is within the allowed error");
-            }
-            considered.push(crate::plan::Candidate {
-                choice,
-                layout: None,
-                mean_ns,
-                worst_ns,
-                rounding_bound,
-                rejected: None,
-            });
-            best = (
-                Plan {
-                    choice,
-                    layout: None,
-                    mean_ns,
-                    worst_ns,
-                    direct_ns: best.0.direct_ns,
-                    direct_pairs: kernels.n_pairs() - split,
-                    partitioned_pairs: 0,
-                    rounding_bound,
-                    considered,
-                },
-                relative,
-            );
-        }
-    }
-    best
+    let request = crate::plan::Request { tolerance: Some(tolerance), max_step, force: None };
+    let plan =
+        crate::plan::plan_for(kernels, model, &request).unwrap_or_else(|_| crate::plan(kernels, model));
+    let bound = plan.error_bound;
+    (plan, bound)
 }
 
 /// Mean and worst multiply-adds per cycle, the guaranteed bound per output
 /// (`F̂ = 1`) and the pairs split, of the split `(n, head)` of `kernels`,
 /// without preparing it.
-fn candidate(kernels: &Kernels, n: usize, head: usize, max_step: f64) -> (f64, f64, Vec<f64>, usize) {
+pub(crate) fn candidate(
+    kernels: &Kernels,
+    n: usize,
+    head: usize,
+    max_step: f64,
+) -> (f64, f64, Vec<f64>, usize) {
     let h = head.max(n);
     let factor = 1.0f64.min((n - 1) as f64 / 2.0 * max_step);
     let seam = (n * (n - 1) / 2) as f64;

@@ -414,6 +414,24 @@ impl Default for EngineConfig {
     }
 }
 
+impl EngineConfig {
+    /// The strategy this table forces, as the engine's planner takes it
+    /// ([`convo_engine::plan::Request::force`]): `None` for `auto` (the
+    /// planner chooses). The split's parameters are as given (checked when
+    /// a library is prepared, `crate::switch::Library::with_engine`).
+    pub fn forced(&self) -> Option<convo_engine::Choice> {
+        let kind = match self.strategy {
+            EngineStrategy::Direct => convo_engine::StrategyKind::Direct,
+            EngineStrategy::Partitioned => convo_engine::StrategyKind::PARTITIONED,
+            EngineStrategy::Split => {
+                convo_engine::StrategyKind::Split { n: self.split_n, head: self.split_head }
+            }
+            EngineStrategy::Auto => return None,
+        };
+        Some(convo_engine::Choice { kind, direct_below: 0 })
+    }
+}
+
 /// `[engine] strategy`: force a strategy, or let the planner choose.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]

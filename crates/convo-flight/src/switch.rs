@@ -60,7 +60,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use convo_engine::{CostModel, Engine, EngineState, Form, InputHistory, Kernels, StrategyKind};
+use convo_engine::{CostModel, Engine, EngineState, Form, InputHistory, Kernels};
 use convo_signatures::SignatureSet;
 
 use crate::config::{ConfigError, EngineConfig, EngineStrategy, SwitchMode};
@@ -104,8 +104,7 @@ impl Library {
         configs: Vec<(String, SignatureSet)>,
         engine: EngineConfig,
     ) -> Result<Library, FlightError> {
-        let strategy = engine.strategy;
-        if strategy == EngineStrategy::Split {
+        if engine.strategy == EngineStrategy::Split {
             check_split(&engine)?;
         }
         let Some((key0, first)) = configs.first() else {
@@ -157,21 +156,10 @@ impl Library {
         }
         let kernels = Kernels::for_configurations(&specs)
             .map_err(|e| FlightError::Library(format!("the configurations cannot be flown together: {e}")))?;
-        let choice = match strategy {
-            EngineStrategy::Direct => convo_engine::Choice { kind: StrategyKind::Direct, direct_below: 0 },
-            EngineStrategy::Partitioned => {
-                convo_engine::Choice { kind: StrategyKind::PARTITIONED, direct_below: 0 }
-            }
-            EngineStrategy::Split => convo_engine::Choice {
-                kind: StrategyKind::Split { n: engine.split_n, head: engine.split_head },
-                direct_below: 0,
-            },
-            EngineStrategy::Auto => {
-                let largest =
-                    kernels.iter().max_by_key(|k| k.total_taps()).expect("at least one configuration");
-                convo_engine::plan(largest, &CostModel::calibrate(largest.total_taps())).choice
-            }
-        };
+        let choice = engine.forced().unwrap_or_else(|| {
+            let largest = kernels.iter().max_by_key(|k| k.total_taps()).expect("at least one configuration");
+            convo_engine::plan(largest, &CostModel::calibrate(largest.total_taps())).choice
+        });
         let forms = kernels.into_iter().map(|k| Form::prepare_choice(k, choice)).collect();
         // The taps are held once, in the prepared forms.
         let sets = configs.into_iter().map(|(_, s)| SignatureSet { signatures: Vec::new(), ..s }).collect();
@@ -207,6 +195,11 @@ impl Library {
     /// The prepared kernels of configuration `c` (all mutually switchable).
     pub fn kernels(&self, c: usize) -> &Kernels {
         self.forms[c].kernels()
+    }
+
+    /// The prepared form of configuration `c`: what the engine flies.
+    pub fn form(&self, c: usize) -> &Form {
+        &self.forms[c]
     }
 
     /// The strategy every configuration is prepared for (`direct`, `partitioned`).

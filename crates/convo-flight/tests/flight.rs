@@ -293,3 +293,59 @@ fn split_parameters_are_read_and_checked() {
         assert!(err.contains(key), "{n}, {head}: {err}");
     }
 }
+
+/// `[engine] strategy` as read from a flight configuration's text: every
+/// name prepares the library (what the flight loop flies, `Flight::new`)
+/// for that strategy with its parameters, `auto` for the planner's own
+/// choice on this machine; a name that is none of them is refused naming
+/// the file, the key and the names allowed.
+#[test]
+fn every_engine_strategy_name_is_honoured_and_a_bad_one_is_refused() {
+    use convo_engine::{Form, Layout, StrategyKind};
+    let mut rng = Lcg(21);
+    // 90-tap kernels reach past the partitioned form's 64-tap head.
+    let pairs = random_pairs(&mut rng, 2, 2, 90);
+    for name in ["direct", "partitioned", "split", "auto"] {
+        let text = format!("[engine]\nstrategy = \"{name}\"\nsplit_n = 5\nsplit_head = 24\n");
+        let flight = FlightConfig::parse(&text, "fly.toml").unwrap();
+        let set = make_set("A", &["a", "b"], &["x", "y"], &[0, 0], &pairs, DT);
+        let library =
+            convo_flight::switch::Library::with_engine(vec![("A".into(), set)], flight.engine).unwrap();
+        let form = library.form(0);
+        let kernels = library.kernels(0);
+        let longest = kernels.capacity().iter().copied().max().unwrap();
+        let want = match name {
+            "auto" => {
+                let plan =
+                    convo_engine::plan(kernels, &convo_engine::CostModel::calibrate(kernels.total_taps()));
+                plan.choice
+            }
+            "direct" => convo_engine::Choice { kind: StrategyKind::Direct, direct_below: 0 },
+            "partitioned" => convo_engine::Choice { kind: StrategyKind::PARTITIONED, direct_below: 0 },
+            _ => convo_engine::Choice { kind: StrategyKind::Split { n: 5, head: 24 }, direct_below: 0 },
+        };
+        assert_eq!(
+            (library.strategy_name(), form.strategy_name()),
+            (want.kind.name(), want.kind.name()),
+            "{name}"
+        );
+        match (form, want.kind) {
+            (Form::Direct(_), StrategyKind::Direct) => {}
+            (Form::Partitioned(f), StrategyKind::Partitioned { first_block, max_block }) => {
+                assert_eq!(f.layout(), &Layout::plan(longest, first_block, max_block), "{name}");
+                assert_eq!(f.direct_below(), want.direct_below, "{name}");
+            }
+            (Form::Split(f), StrategyKind::Split { n, head }) => {
+                // Every pair longer than head + n is split (all outputs are of order 0).
+                let long = kernels.iter().filter(|(_, _, v)| v.len() > head + n).count();
+                assert!(long > 0, "the set has pairs to split");
+                assert_eq!((f.n(), f.head(), f.split_pairs()), (n, head, long), "{name}");
+            }
+            _ => panic!("{name}: prepared {} for {want:?}", form.strategy_name()),
+        }
+    }
+    let err = FlightConfig::parse("[engine]\nstrategy = \"fastest\"\n", "fly.toml").unwrap_err().to_string();
+    for want in ["fly.toml", "strategy", "fastest", "direct", "partitioned", "auto", "split"] {
+        assert!(err.contains(want), "the error lacks {want}: {err}");
+    }
+}
