@@ -172,23 +172,29 @@ fn described(
 /// line per strategy considered with its predicted cost per cycle and
 /// rounding bound, and why it was not chosen.
 pub fn plan_line(p: &Plan) -> String {
+    // A split's bound of what it approximates, besides the rounding.
+    let approx = |e: f64| if e > 0.0 { format!(", error bound {e:.1e}") } else { String::new() };
     let mut s = format!(
-        "plan: {} ({} direct, {} partitioned pairs); predicted {} per cycle (worst {}), direct form {}; rounding bound {:.1e} of Σ|v|·max|F|",
+        "plan: {}{} ({} direct, {} {} pairs); predicted {} per cycle (worst {}), direct form {}; rounding bound {:.1e}{} of Σ|v|·max|F|",
+        if p.forced { "forced " } else { "" },
         described(p.choice.kind, p.layout.as_ref(), p.choice.direct_below),
         p.direct_pairs,
         p.partitioned_pairs,
+        if matches!(p.choice.kind, convo_engine::StrategyKind::Split { .. }) { "split" } else { "partitioned" },
         us(p.mean_ns),
         us(p.worst_ns),
         us(p.direct_ns),
-        p.rounding_bound
+        p.rounding_bound,
+        approx(p.error_bound)
     );
     for c in &p.considered {
         s += &format!(
-            "\n  considered: {}: {} per cycle (worst {}), rounding bound {:.1e}; {}",
+            "\n  considered: {}: {} per cycle (worst {}), rounding bound {:.1e}{}; {}",
             described(c.choice.kind, c.layout.as_ref(), c.choice.direct_below),
             us(c.mean_ns),
             us(c.worst_ns),
             c.rounding_bound,
+            approx(c.error_bound),
             c.rejected.map_or("chosen".to_string(), |r| format!("not chosen: {r}"))
         );
     }
