@@ -345,7 +345,7 @@ fn every_engine_strategy_name_is_honoured_and_a_bad_one_is_refused() {
         }
     }
     let err = FlightConfig::parse("[engine]\nstrategy = \"fastest\"\n", "fly.toml").unwrap_err().to_string();
-    for want in ["fly.toml", "strategy", "fastest", "direct", "partitioned", "auto", "split"] {
+    for want in ["fly.toml", "line 2", "strategy", "fastest", "direct", "partitioned", "auto", "split"] {
         assert!(err.contains(want), "the error lacks {want}: {err}");
     }
 }
