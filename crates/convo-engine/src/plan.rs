@@ -3,37 +3,43 @@
 //!
 //! ## The cost model
 //!
-//! Per cycle (ns), for the stored-form kernels of a set:
+//! Per cycle (ns), for the stored-form kernels of a set of `P` pairs:
 //!
 //! ```text
-//! direct:       t_tap · Σ L_ij
-//! partitioned:  t_tap · Σ head_ij                                   (head: whole pair, or its first H taps)
-//!             + Σ_ℓ [ (m + U_ℓ) · t_fft(2B_ℓ) + T_ℓ · (B_ℓ + 1) · t_bin ] / B_ℓ
+//! every strategy: t_cycle + P · t_pair + t_tail · (the modal tail's multiply-adds)
+//! direct:       + t_tap · Σ L_ij
+//! partitioned:  + t_tap · Σ head_ij                                 (head: whole pair, or its first H taps)
+//!               + Σ_ℓ [ (m + U_ℓ) · t_fft(2B_ℓ) + T_ℓ · (B_ℓ + 1) · t_bin ] / B_ℓ
+//! split:        + t_tap · (its multiply-adds per cycle, crate::split) + S · t_pair   (S pairs split)
 //! ```
 //!
-//! and, for a set with a modal tail ([`crate::tail`]), every strategy adds
-//! `t_tap ·` the tail's multiply-adds per cycle ([`Kernels::tail_multiply_adds`]):
-//! the engine runs the tail beside whichever strategy flies the FIR heads.
-//!
 //! with `U_ℓ` the units (output, segment) of level `ℓ` and `T_ℓ` their terms
-//! (pairs reaching the segment), see [`crate::partitioned`]. The schedule
-//! spends the mean every cycle, so the worst cycle is the mean plus at most
-//! one largest item (a transform of `2·B_max` points, or 64 bins of a unit's
-//! products). The constants are measured on the machine
-//! ([`CostModel::calibrate`]: a direct fold over a small and a large working
-//! set, the transforms at the sizes used, a spectrum multiply-add), so the
-//! choice follows the machine, not a rule of thumb.
+//! (pairs reaching the segment), see [`crate::partitioned`]; the engine runs
+//! a modal tail ([`crate::tail`], [`Kernels::tail_multiply_adds`]) beside
+//! whichever strategy flies the FIR heads. The schedule spends the mean
+//! every cycle, so the worst cycle is the mean plus at most one largest item
+//! (a transform of `2·B_max` points, or 64 bins of a unit's products); the
+//! split's is its head, one run of its coarse taps and the seam.
 //!
 //! ## Calibration: once per process, a few milliseconds
 //!
-//! The measurement is made the first time a process asks for a model and
-//! kept for the rest of the process (a [`std::sync::OnceLock`]); it takes a
-//! few milliseconds (BENCHMARKS.md), so `convo inspect`, `convo bench` and a
-//! flight with `strategy = "auto"` pay it once, and nothing is written to
-//! disk (no cache file to go stale when the machine or its load changes).
-//! The tap cost depends on where the set's taps fit: it is measured with
-//! 32 Ki taps (in the core's caches) and 512 Ki taps (4 MB, beyond them) and
-//! interpolated on `log(taps)` between.
+//! Every constant is the least time of several runs of the engine's own
+//! code (on a shared machine other processes only add time): `t_cycle` a
+//! cycle of one pair of one tap, `t_pair` from 64 pairs of 4 taps, `t_tap` a
+//! direct fold of 12 inputs into an output *with the set's taps as its
+//! working set* (the nearest power of two, 2¹² to 2²³: a set in the core's
+//! caches folds faster per tap than one streamed from memory), `t_bin` a
+//! spectrum multiply-add streaming as many bins of kernel spectra,
+//! `t_fft(n)` for every size the planner may use (16 to 4096 points, with
+//! [`crate::fft::RealFft`]: the forward transform of a block copied in, the
+//! inverse added out, as a level runs them), `t_tail` from a c172p-shaped
+//! set's cycle with and without a 10-state tail. The fixed costs are
+//! measured the first time a process asks for a model, each working-set
+//! class the first time a set of that size asks, and kept for the rest of
+//! the process ([`std::sync::OnceLock`]): a few milliseconds, written
+//! nowhere (no cache file to go stale when the machine or its load
+//! changes). BENCHMARKS.md compares the predictions with measured cycles
+//! (`cargo run --release -p convo-cli --example planner_check`).
 //!
 //! ## The choice, per pair
 //!
@@ -69,115 +75,216 @@ use std::time::Instant;
 
 use crate::fft::{multiply_add, Complex64, RealFft};
 use crate::form::Choice;
-use crate::{DirectForm, EngineSpec, Kernels, Layout, PairKernel, Strategy, StrategyKind};
+use crate::{Engine, EngineSpec, Kernels, Layout, ModalTail, PairKernel, StrategyKind, TailRow};
 
 /// The measured constants of the cost model (ns).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CostModel {
-    /// One tap folded by the direct form.
+    /// One tap folded by the direct form, the set's taps its working set
+    /// ([`CostModel::calibrate`]'s argument).
     pub tap_ns: f64,
-    /// One complex multiply-add of spectra.
+    /// One complex multiply-add of spectra, the set's segment spectra (about
+    /// as many bins as it has taps) streamed through it.
     pub bin_ns: f64,
-    /// One real transform (forward or inverse) per size `n`: `(n, ns)`.
+    /// One real transform (forward or inverse, with the copy of its block in
+    /// or the addition of its answer out) per size `n`: `(n, ns)`.
     pub fft_ns: Vec<(usize, f64)>,
+    /// What a cycle costs whatever it folds (respond's and advance's own
+    /// work, the clock that times it), ns.
+    pub cycle_ns: f64,
+    /// What each pair flown by the direct form adds besides its taps (its
+    /// first tap in `respond`, its part of a pass over the ring), ns.
+    pub pair_ns: f64,
+    /// One multiply-add of a modal tail's recursion ([`Kernels::tail_multiply_adds`]), ns.
+    pub tail_ns: f64,
 }
 
 /// Transform sizes the planner considers: `2·B` for blocks 8 … 2048.
 const FFT_SIZES: [usize; 9] = [16, 32, 64, 128, 256, 512, 1024, 2048, 4096];
 
-fn median_ns(mut f: impl FnMut(), reps: usize) -> f64 {
-    let mut times: Vec<f64> = (0..reps)
+/// The least time of `reps` runs of `f` (ns): on a shared machine the other
+/// processes only ever add time, so the least is the cost of the work.
+fn least_ns(mut f: impl FnMut(), reps: usize) -> f64 {
+    (0..reps.max(1))
         .map(|_| {
             let t0 = Instant::now();
             f();
             t0.elapsed().as_nanos() as f64
         })
-        .collect();
-    times.sort_by(f64::total_cmp);
-    times[reps / 2]
+        .fold(f64::INFINITY, f64::min)
 }
 
-/// The tap cost of a direct fold of `taps` taps (8 pairs into one output), ns.
-fn fold_ns(taps: usize, reps: usize) -> f64 {
-    let (m, len) = (8, taps / 8);
-    let spec = EngineSpec {
+/// The least cycle (respond + advance) of the direct form flying `spec`
+/// (its modal tail too), ns; 0 for a spec the engine refuses.
+fn cycle_of(spec: &EngineSpec, reps: usize) -> f64 {
+    let Ok(mut engine) = Engine::new(spec) else { return 0.0 };
+    let (f, mut z) = (vec![0.5; spec.n_inputs], vec![0.0; spec.n_outputs]);
+    // Warm: the rings and the taps in the caches they fit.
+    for _ in 0..3 {
+        engine.respond(&f, &mut z);
+        engine.advance();
+    }
+    least_ns(
+        || {
+            engine.respond(&f, &mut z);
+            engine.advance();
+        },
+        reps,
+    )
+}
+
+/// `m × p` pairs of `len` taps each (the value 1/(2 + pair)), no tail.
+fn pairs_spec(m: usize, p: usize, len: usize) -> EngineSpec {
+    EngineSpec {
         n_inputs: m,
-        n_outputs: 1,
-        output_order: vec![0],
-        pairs: (0..m)
-            .map(|j| PairKernel { input: j, output: 0, taps: vec![1.0 / (2 + j) as f64; len] })
+        n_outputs: p,
+        output_order: vec![0; p],
+        pairs: (0..m * p)
+            .map(|c| PairKernel { input: c % m, output: c / m, taps: vec![1.0 / (2 + c) as f64; len] })
             .collect(),
         tail: None,
-    };
-    let mut direct = DirectForm::new(&spec);
-    let (f, mut z) = (vec![0.5; m], [0.0]);
-    let cycle = median_ns(
+    }
+}
+
+/// The fixed cost of a cycle and each pair's, from one pair of one tap and
+/// 64 pairs of 4 taps (taps at `tap_ns`), ns.
+fn cycle_and_pair_ns(tap_ns: f64) -> (f64, f64) {
+    let fixed = cycle_of(&pairs_spec(1, 1, 1), 201);
+    let many = cycle_of(&pairs_spec(8, 8, 4), 201);
+    (fixed, ((many - fixed - 256.0 * tap_ns) / 64.0).max(0.0))
+}
+
+/// The tap cost of a direct fold of `taps` taps (12 inputs into one output,
+/// as the 6-DOF sets have them), ns.
+fn fold_ns(taps: usize, reps: usize) -> f64 {
+    cycle_of(&pairs_spec(12, 1, taps / 12), reps) / (taps / 12 * 12) as f64
+}
+
+/// The cost of one multiply-add of a modal tail: a set the shape of
+/// JSBSim's c172p (4 inputs, 10 outputs, a 10-state tail in real Schur form
+/// on every pair), its cycle less the same set's without the tail, ns.
+fn tail_ns(reps: usize) -> f64 {
+    let (m, p, n) = (4, 10, 10);
+    let without = pairs_spec(m, p, 1);
+    let a = (0..n * n)
+        .map(|e| match (e / n, e % n) {
+            (r, c) if r == c => 0.99,
+            (r, c) if c == r + 1 => 0.01,
+            _ => 0.0,
+        })
+        .collect();
+    let rows = (0..m * p).map(|c| TailRow { input: c % m, output: c / m, c: vec![0.1; n] }).collect();
+    let with =
+        EngineSpec { tail: Some(ModalTail { n_states: n, a, b: vec![0.1; n * m], rows }), ..without.clone() };
+    let Ok(kernels) = Kernels::new(&with) else { return 0.0 };
+    let ns = cycle_of(&with, reps) - cycle_of(&without, reps);
+    ns.max(0.0) / kernels.tail_multiply_adds().max(1) as f64
+}
+
+/// The cost of one complex multiply-add of spectra with `bins` bins of
+/// kernel spectra streamed (in 1025-bin pieces, as the partitioned form's
+/// units read them), ns.
+fn bin_ns(bins: usize, reps: usize) -> f64 {
+    const PIECE: usize = 1025;
+    let spectra = vec![Complex64::new(0.2, -0.4); bins.max(PIECE)];
+    let (x, mut acc) = (vec![Complex64::new(0.3, 0.1); PIECE], vec![Complex64::new(0.0, 0.0); PIECE]);
+    let ns = least_ns(
         || {
-            direct.respond(&f, &mut z);
-            direct.advance();
+            for piece in spectra.chunks_exact(PIECE) {
+                multiply_add(&mut acc, &x, std::hint::black_box(piece));
+            }
         },
         reps,
     );
-    cycle / (m * len) as f64
+    std::hint::black_box(&acc);
+    ns / (spectra.len() / PIECE * PIECE) as f64
 }
 
-/// Working sets of the tap measurement: in the caches, and beyond them.
-const SMALL_TAPS: usize = 1 << 15;
-const LARGE_TAPS: usize = 1 << 19;
+/// One transform of `n` points as a partitioned level runs it, ns: the
+/// forward transform of a block copied in (half the points, the rest zero)
+/// and the inverse one added out into an answer, each the least of `reps`.
+fn transform_ns(n: usize, reps: usize) -> f64 {
+    let mut fft = RealFft::new(n);
+    let (block, mut answer) = (vec![0.1; n / 2], vec![0.0; n]);
+    let (mut real, mut spec) = (vec![0.0; n], vec![Complex64::new(0.0, 0.0); n / 2 + 1]);
+    let forward = least_ns(
+        || {
+            real[..n / 2].copy_from_slice(std::hint::black_box(&block));
+            real[n / 2..].iter_mut().for_each(|v| *v = 0.0);
+            fft.forward(&mut real, &mut spec);
+        },
+        reps,
+    );
+    let inverse = least_ns(
+        || {
+            fft.inverse(&mut spec, &mut real);
+            answer.iter_mut().zip(&real).for_each(|(a, r)| *a += r);
+        },
+        reps,
+    );
+    std::hint::black_box(&answer);
+    (forward + inverse) / 2.0
+}
 
-/// What is measured once per process (module doc).
-#[derive(Clone, Debug)]
+/// Working sets measured: a power of two of taps (or bins) from 2¹² to 2²³.
+const CLASSES: std::ops::RangeInclusive<u32> = 12..=23;
+
+/// The working-set class of `count` taps or bins: the nearest power of two
+/// in [`CLASSES`] (its exponent).
+fn class(count: usize) -> u32 {
+    let exponent = (count.max(1) as f64).log2().round() as u32;
+    exponent.clamp(*CLASSES.start(), *CLASSES.end())
+}
+
+/// What is measured once per process (module doc): fixed and per-size
+/// costs at once, the working-set dependent ones per class when first asked.
 struct Measured {
-    small_tap_ns: f64,
-    large_tap_ns: f64,
-    bin_ns: f64,
-    fft_ns: Vec<(usize, f64)>,
+    fixed: OnceLock<(f64, f64, f64, Vec<(usize, f64)>)>,
+    taps: [OnceLock<f64>; 12],
+    bins: [OnceLock<f64>; 12],
 }
 
-impl Measured {
-    fn take() -> Measured {
-        let small_tap_ns = fold_ns(SMALL_TAPS, 41);
-        let large_tap_ns = fold_ns(LARGE_TAPS, 5);
-        let (a, b) = (vec![Complex64::new(0.3, 0.1); 1025], vec![Complex64::new(0.2, -0.4); 1025]);
-        let mut acc = vec![Complex64::new(0.0, 0.0); 1025];
-        let bin_ns = median_ns(|| multiply_add(&mut acc, &a, std::hint::black_box(&b)), 51) / 1025.0;
-        std::hint::black_box(&acc);
-        let fft_ns = FFT_SIZES
-            .iter()
-            .map(|&n| {
-                let mut fft = RealFft::new(n);
-                let (mut real, mut spec) = (vec![0.1; n], vec![Complex64::new(0.0, 0.0); n / 2 + 1]);
-                let reps = (40_000 / n).clamp(9, 201);
-                let t = median_ns(
-                    || {
-                        fft.forward(&mut real, &mut spec);
-                        fft.inverse(&mut spec, &mut real);
-                    },
-                    reps,
-                );
-                (n, t / 2.0)
-            })
-            .collect();
-        Measured { small_tap_ns, large_tap_ns, bin_ns, fft_ns }
-    }
-}
+static MEASURED: Measured = Measured {
+    fixed: OnceLock::new(),
+    taps: [const { OnceLock::new() }; 12],
+    bins: [const { OnceLock::new() }; 12],
+};
 
 impl CostModel {
     /// The model of this machine for a set of `taps` taps: measured the
     /// first time a process asks (a few ms), then taken from that
-    /// measurement, the tap cost interpolated for `taps` (module doc).
+    /// measurement; the tap and bin costs are measured with the set's
+    /// working set (the nearest power of two of taps, and as many bins),
+    /// once per class per process (module doc).
     pub fn calibrate(taps: usize) -> CostModel {
-        static MEASURED: OnceLock<Measured> = OnceLock::new();
-        let m = MEASURED.get_or_init(Measured::take);
-        let at = |t: usize| (t.clamp(SMALL_TAPS, LARGE_TAPS) as f64).ln();
-        let w = (at(taps) - at(SMALL_TAPS)) / (at(LARGE_TAPS) - at(SMALL_TAPS));
-        CostModel {
-            tap_ns: m.small_tap_ns + w * (m.large_tap_ns - m.small_tap_ns),
-            bin_ns: m.bin_ns,
-            fft_ns: m.fft_ns.clone(),
-        }
+        let k = class(taps);
+        let at = (k - CLASSES.start()) as usize;
+        // Repetitions: the least of 41 for a small working set, of 3 for the largest.
+        let reps = (41usize >> (k.saturating_sub(15) as usize).min(4)).max(3);
+        let tap_ns = *MEASURED.taps[at].get_or_init(|| fold_ns(1 << k, reps));
+        let bin_ns = *MEASURED.bins[at].get_or_init(|| bin_ns(1 << k, reps));
+        let (cycle_ns, pair_ns, tail_ns, fft_ns) = MEASURED
+            .fixed
+            .get_or_init(|| {
+                let near = *MEASURED.taps[0].get_or_init(|| fold_ns(1 << CLASSES.start(), 41));
+                let (cycle, pair) = cycle_and_pair_ns(near);
+                let fft =
+                    FFT_SIZES.iter().map(|&n| (n, transform_ns(n, (40_000 / n).clamp(9, 201)))).collect();
+                (cycle, pair, tail_ns(101), fft)
+            })
+            .clone();
+        CostModel { tap_ns, bin_ns, fft_ns, cycle_ns, pair_ns, tail_ns }
     }
 
+    /// A model of given tap, bin and transform costs, with no fixed or
+    /// per-pair cost and a tail multiply-add costing a tap (for tests and
+    /// what-ifs: the planner's choice under costs one states).
+    pub fn flat(tap_ns: f64, bin_ns: f64, fft_ns: Vec<(usize, f64)>) -> CostModel {
+        CostModel { tap_ns, bin_ns, fft_ns, cycle_ns: 0.0, pair_ns: 0.0, tail_ns: tap_ns }
+    }
+
+    /// One transform of `n` points: the measured size, or the next measured
+    /// size scaled by `n` (and the largest scaled beyond it).
     fn fft(&self, n: usize) -> f64 {
         self.fft_ns
             .iter()
@@ -385,8 +492,10 @@ fn output_scale(kernels: &Kernels) -> Vec<f64> {
 /// choosing anything: what [`plan_for`] compares, and what a forced
 /// strategy costs. `max_step` as in [`Request::max_step`].
 pub fn cost(kernels: &Kernels, choice: Choice, model: &CostModel, max_step: f64) -> Candidate {
-    // The modal tail runs beside every strategy: the same cost in each (module doc).
-    let tail_ns = model.tap_ns * kernels.tail_multiply_adds() as f64;
+    // The modal tail runs beside every strategy: the same cost in each (module
+    // doc), and so do a cycle's fixed costs and every pair's first pass.
+    let tail_ns = model.tail_ns * kernels.tail_multiply_adds() as f64;
+    let fixed_ns = model.cycle_ns + model.pair_ns * kernels.n_pairs() as f64 + tail_ns;
     let direct_rounding = EPS * longest(kernels) as f64;
     let (mean, worst, rounding_bound, error_bound, cut, layout) = match choice.kind {
         StrategyKind::Direct => {
@@ -407,14 +516,23 @@ pub fn cost(kernels: &Kernels, choice: Choice, model: &CostModel, max_step: f64)
                 .zip(output_scale(kernels))
                 .map(|(b, s)| if s > 0.0 { b / s } else { 0.0 })
                 .fold(0.0, f64::max);
-            (model.tap_ns * mean, model.tap_ns * worst, direct_rounding, relative, cut, None)
+            // A split pair's coarse tail is a second pass, every cycle.
+            let passes = model.pair_ns * cut as f64;
+            (
+                model.tap_ns * mean + passes,
+                model.tap_ns * worst + passes,
+                direct_rounding,
+                relative,
+                cut,
+                None,
+            )
         }
     };
     Candidate {
         choice,
         layout,
-        mean_ns: mean + tail_ns,
-        worst_ns: worst + tail_ns,
+        mean_ns: mean + fixed_ns,
+        worst_ns: worst + fixed_ns,
         rounding_bound,
         error_bound,
         cut_pairs: cut,

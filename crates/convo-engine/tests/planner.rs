@@ -35,12 +35,12 @@ fn kernels(len: usize) -> Kernels {
 
 /// Taps dear, transforms cheap: the FFT pays.
 fn cheap_fft() -> CostModel {
-    CostModel { tap_ns: 1.0, bin_ns: 0.01, fft_ns: vec![(16, 1.0), (4096, 300.0)] }
+    CostModel::flat(1.0, 0.01, vec![(16, 1.0), (4096, 300.0)])
 }
 
 /// Transforms dearer than any tap count: the direct form or a split.
 fn dear_fft() -> CostModel {
-    CostModel { tap_ns: 1.0, bin_ns: 50.0, fft_ns: vec![(16, 1e6), (4096, 1e9)] }
+    CostModel::flat(1.0, 50.0, vec![(16, 1e6), (4096, 1e9)])
 }
 
 fn split(n: usize, head: usize) -> Choice {

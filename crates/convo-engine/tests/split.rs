@@ -335,7 +335,7 @@ fn the_planner_splits_only_within_the_allowed_error_and_keeps_its_bound() {
     };
     let kernels = Kernels::new(&spec).unwrap();
     // A model where transforms are dear, so the exact choice is the direct form.
-    let model = convo_engine::CostModel { tap_ns: 1.0, bin_ns: 50.0, fft_ns: vec![(16, 1e6), (4096, 1e9)] };
+    let model = convo_engine::CostModel::flat(1.0, 50.0, vec![(16, 1e6), (4096, 1e9)]);
     let (exact, bound) = convo_engine::split::plan_within(&kernels, &model, 0.0, f64::INFINITY);
     assert_eq!((exact.choice.kind, bound), (StrategyKind::Direct, 0.0));
     let too_tight = convo_engine::split::plan_within(&kernels, &model, 1e-6, f64::INFINITY);

@@ -299,7 +299,7 @@ fn every_strategy_matches_the_exact_zoh_recursion() {
 
 /// A cost model in which taps are dear and transforms cheap.
 fn cheap_fft() -> convo_engine::CostModel {
-    convo_engine::CostModel { tap_ns: 1.0, bin_ns: 0.01, fft_ns: vec![(16, 1.0), (4096, 300.0)] }
+    convo_engine::CostModel::flat(1.0, 0.01, vec![(16, 1.0), (4096, 300.0)])
 }
 
 /// The planner keeps short kernels direct and cuts long ones where the
@@ -335,7 +335,7 @@ fn planner_follows_the_cost_model() {
     );
     assert_eq!(convo_engine::plan(&short, &cheap_fft()).considered.len(), 1, "nothing to cut in 12 taps");
     // Transforms as dear as taps: the direct form wins.
-    let dear = convo_engine::CostModel { tap_ns: 1.0, bin_ns: 50.0, fft_ns: vec![(16, 1e4), (4096, 1e7)] };
+    let dear = convo_engine::CostModel::flat(1.0, 50.0, vec![(16, 1e4), (4096, 1e7)]);
     let dear_plan = convo_engine::plan(&long, &dear);
     assert_eq!(dear_plan.choice.kind, StrategyKind::Direct);
     assert!(dear_plan.considered[0].rejected.is_none() && dear_plan.considered[1].rejected.is_some());
@@ -343,14 +343,19 @@ fn planner_follows_the_cost_model() {
 
 /// The machine is measured once per process: a second model is the first
 /// one's measurement (two measurements would differ in their timings), with
-/// the tap cost chosen for the working set.
+/// the tap and bin costs measured once per working-set class (the nearest
+/// power of two of taps).
 #[test]
 fn the_cost_model_is_measured_once_per_process() {
-    let (a, b) = (convo_engine::CostModel::calibrate(1000), convo_engine::CostModel::calibrate(1 << 22));
+    let (a, b) = (convo_engine::CostModel::calibrate(1000), convo_engine::CostModel::calibrate(1 << 18));
     assert_eq!(a.fft_ns, b.fft_ns);
-    assert_eq!(a.bin_ns, b.bin_ns);
+    assert_eq!((a.cycle_ns, a.pair_ns, a.tail_ns), (b.cycle_ns, b.pair_ns, b.tail_ns));
     assert!(a.fft_ns.iter().all(|&(_, t)| t > 0.0) && a.tap_ns > 0.0 && b.tap_ns > 0.0);
+    assert!(a.bin_ns > 0.0 && b.bin_ns > 0.0 && a.cycle_ns > 0.0);
     assert_eq!(convo_engine::CostModel::calibrate(1000), a);
+    // 1000 and 4000 taps are both in the smallest class (2¹²): one measurement.
+    assert_eq!(convo_engine::CostModel::calibrate(4000), a);
+    assert_eq!(convo_engine::CostModel::calibrate(5 << 16), b, "2¹⁸ and 5·2¹⁶ round to one class");
 }
 
 proptest! {

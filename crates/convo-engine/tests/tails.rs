@@ -265,7 +265,7 @@ fn the_planner_counts_the_tail_in_every_strategys_cost() {
     let sys = random_system(7, 2, 2, true).sample(DT);
     let spec = sys.split(HEAD);
     let k = Kernels::new(&spec).unwrap();
-    let model = convo_engine::CostModel { tap_ns: 1.0, bin_ns: 1.0, fft_ns: vec![(512, 1.0)] };
+    let model = convo_engine::CostModel::flat(1.0, 1.0, vec![(512, 1.0)]);
     let plan = convo_engine::plan(&k, &model);
     // 1 ns a multiply-add: the direct form costs its taps plus the tail's 80 (above).
     let taps = spec.total_taps() as f64;
