@@ -236,10 +236,13 @@ fn class(count: usize) -> u32 {
     exponent.clamp(*CLASSES.start(), *CLASSES.end())
 }
 
+type Fixed = (f64, f64, f64, Vec<(usize, f64)>);
+
 /// What is measured once per process (module doc): fixed and per-size
 /// costs at once, the working-set dependent ones per class when first asked.
 struct Measured {
-    fixed: OnceLock<(f64, f64, f64, Vec<(usize, f64)>)>,
+    /// `t_cycle`, `t_pair`, `t_tail` and `t_fft` per size.
+    fixed: OnceLock<Fixed>,
     taps: [OnceLock<f64>; 12],
     bins: [OnceLock<f64>; 12],
 }
@@ -572,7 +575,7 @@ fn cheapest(
 /// positive number), never with a forced strategy.
 pub fn plan_for(kernels: &Kernels, model: &CostModel, request: &Request) -> Result<Plan, PlanError> {
     if let Some(t) = request.tolerance {
-        if !(t > 0.0) {
+        if t.is_nan() || t <= 0.0 {
             return Err(PlanError::BadTolerance(t));
         }
     }
