@@ -174,7 +174,9 @@ fn bench_reports_the_cost_and_simulate_methods_agree() {
     assert!(convo(d, &["build", "lag.json", "--dt", "0.02", "-o", "my.set"]).0);
     let (ok, table) = convo(d, &["bench", "my.set", "--cycles", "300"]);
     assert!(ok, "{table}");
-    for want in ["plan: ", "direct", "resp p50", "cycle p99", "worst", "sustains", " Hz"] {
+    for want in
+        ["plan: ", "direct", "respond ", "advance ", "cycle ", "median", "p99", "worst", "sustains", " Hz"]
+    {
         assert!(table.contains(want), "bench lacks {want}:\n{table}");
     }
     let (ok, json) = convo(d, &["bench", "my.set", "--cycles", "300", "--json"]);

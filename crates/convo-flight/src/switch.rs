@@ -209,6 +209,11 @@ impl Library {
         self.forms[c].kernels()
     }
 
+    /// The prepared form of configuration `c` (what the engine flies: `convo bench` measures it).
+    pub fn form(&self, c: usize) -> &Form {
+        &self.forms[c]
+    }
+
     /// The strategy every configuration is prepared for (`direct`, `partitioned`).
     pub fn strategy_name(&self) -> &'static str {
         self.forms[0].strategy_name()

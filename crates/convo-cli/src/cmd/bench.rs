@@ -1,13 +1,24 @@
-//! `convo bench SET [--cycles N] [--json]`: what a set costs on this machine
-//! — per strategy (the direct form, the planner's choice), `respond` and
-//! `advance` percentiles, the worst cycle and the cycle rate sustained with
-//! 99 % of cycles on time — so a user can choose `dt` and kernel lengths
-//! before flying ([`convo_engine::measure`], [`convo_engine::plan`]).
+//! `convo bench SET [--cycles N] [--strategy auto|direct|partitioned|split]
+//! [--json]`: what a set costs on this machine, so a user can choose `dt` and
+//! kernel lengths before flying ([`convo_engine::measure`]).
+//!
+//! The set is prepared exactly as `convo fly` prepares it for the flight
+//! configuration's `[engine] strategy` of the same name
+//! ([`convo_flight::switch::Library::with_engine`]): `auto` is the planner's
+//! choice ([`convo_engine::plan`], calibrated on this machine), flown beside
+//! the direct form as a reference; a forced strategy is flown alone. Each is
+//! flown from trim for `--cycles` cycles with `respond` and `advance` timed
+//! alone, every cycle; the report gives for `respond`, `advance` and the whole
+//! cycle the median, mean, p99, p99.9 and worst, and the cycle rate sustained
+//! with 99 % of cycles on time (`1 / p99`).
 
 use std::path::PathBuf;
 
 use convo_engine::measure::{measure, CycleTimes, Percentiles};
 use convo_engine::{plan, CostModel, Engine, Kernels, Plan};
+use convo_flight::config::{ConfigError, EngineConfig};
+use convo_flight::switch::Library;
+use convo_flight::{EngineStrategy, FlightError};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -16,9 +27,48 @@ pub struct Args {
     /// Cycles flown per strategy (from trim).
     #[arg(long, default_value_t = 20_000)]
     cycles: usize,
+    /// The strategy flown, named as the flight configuration's `[engine] strategy`:
+    /// `auto` is the planner's choice (with the direct form beside it for reference).
+    #[arg(long, value_enum, default_value_t = Strategy::Auto)]
+    strategy: Strategy,
+    /// `--strategy split`: cycles per block of the slow tail (the flight configuration's `split_n`).
+    #[arg(long, default_value_t = EngineConfig::default().split_n)]
+    split_n: usize,
+    /// `--strategy split`: taps of the fast head, folded every cycle (the flight configuration's `split_head`).
+    #[arg(long, default_value_t = EngineConfig::default().split_head)]
+    split_head: usize,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+}
+
+/// `--strategy`: the flight configuration's `[engine] strategy` values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Strategy {
+    Auto,
+    Direct,
+    Partitioned,
+    Split,
+}
+
+impl Strategy {
+    fn engine(self) -> EngineStrategy {
+        match self {
+            Strategy::Auto => EngineStrategy::Auto,
+            Strategy::Direct => EngineStrategy::Direct,
+            Strategy::Partitioned => EngineStrategy::Partitioned,
+            Strategy::Split => EngineStrategy::Split,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Strategy::Auto => "auto",
+            Strategy::Direct => "direct",
+            Strategy::Partitioned => "partitioned",
+            Strategy::Split => "split",
+        }
+    }
 }
 
 /// The most cycles one run may ask for (each keeps three timings).
@@ -36,44 +86,128 @@ pub fn run(a: Args) -> super::Result {
     let kernels = Kernels::new(&set.engine_spec())
         .map_err(|e| format!("{}: the set cannot make an engine: {e}", a.set.display()))?;
     let chosen = plan(&kernels, &CostModel::calibrate(kernels.total_taps()));
-    let mut runs = vec![measure(&mut Engine::from_kernels(kernels.clone()), a.cycles)];
-    if chosen.choice.kind != convo_engine::StrategyKind::Direct {
-        runs.push(measure(&mut Engine::from_form(chosen.prepare(kernels.clone())), a.cycles));
+    let engine = EngineConfig { strategy: a.strategy.engine(), split_n: a.split_n, split_head: a.split_head };
+    let library =
+        Library::with_engine(vec![(set.name.clone(), set.clone())], engine).map_err(|e| match e {
+            FlightError::Config(ConfigError::Invalid { key, why }) if key.starts_with("engine.split_") => {
+                format!("--{}: {why}", key["engine.".len()..].replace('_', "-"))
+            }
+            e => format!("{}: the set cannot be flown: {e}", a.set.display()),
+        })?;
+    let flown = Engine::from_form(library.form(0).clone());
+    let mut runs = Vec::new();
+    if a.strategy == Strategy::Auto && flown.strategy_name() != "direct" {
+        runs.push(measure(&mut Engine::from_kernels(kernels.clone()), a.cycles));
     }
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&json(&set, &kernels, &chosen, &runs))?);
-    } else {
-        print!("{}", table(&set, &kernels, &chosen, &runs));
-    }
+    let mut flown = flown;
+    runs.push(measure(&mut flown, a.cycles));
+    let report = Report { set: &set, kernels: &kernels, chosen: &chosen, requested: a.strategy, runs: &runs };
+    let text = if a.json { serde_json::to_string_pretty(&report.json())? + "\n" } else { report.table() };
+    // Written, not printed: a closed pipe (`| head`) is an error, not a panic.
+    std::io::Write::write_all(&mut std::io::stdout().lock(), text.as_bytes())
+        .map_err(|e| format!("writing the report to standard output: {e}"))?;
     Ok(())
 }
 
-fn stats(p: &Percentiles) -> serde_json::Value {
-    serde_json::json!({ "mean_ns": p.mean, "median_ns": p.median, "p99_ns": p.p99, "p999_ns": p.p999, "max_ns": p.max })
+/// What one run measured, for the table and the JSON; the flown strategy is the last run.
+struct Report<'a> {
+    set: &'a convo_signatures::SignatureSet,
+    kernels: &'a Kernels,
+    chosen: &'a Plan,
+    requested: Strategy,
+    runs: &'a [CycleTimes],
 }
 
-fn json(
-    set: &convo_signatures::SignatureSet,
-    k: &Kernels,
-    chosen: &Plan,
-    runs: &[CycleTimes],
-) -> serde_json::Value {
-    serde_json::json!({
-        "set": set.name,
-        "dt_s": set.dt,
-        "pairs": k.n_pairs(),
-        "taps": k.total_taps(),
-        "plan": plan_json(chosen),
-        "strategies": runs.iter().map(|r| serde_json::json!({
-            "strategy": r.strategy,
-            "cycles": r.cycles,
-            "respond": stats(&r.respond),
-            "advance": stats(&r.advance),
-            "cycle": stats(&r.cycle),
-            "sustainable_hz": r.sustainable_hz(),
-            "fits_dt": r.cycle.p99 * 1e-9 < set.dt,
-        })).collect::<Vec<_>>(),
-    })
+fn stats(p: &Percentiles) -> serde_json::Value {
+    serde_json::json!({ "median_ns": p.median, "mean_ns": p.mean, "p99_ns": p.p99, "p999_ns": p.p999, "max_ns": p.max })
+}
+
+/// Cycles per second on average (as fast as possible).
+fn mean_hz(r: &CycleTimes) -> f64 {
+    1e9 / r.cycle.mean.max(1.0)
+}
+
+impl Report<'_> {
+    fn flown(&self) -> &CycleTimes {
+        self.runs.last().expect("at least one run")
+    }
+
+    fn fits(&self, r: &CycleTimes) -> bool {
+        r.cycle.p99 * 1e-9 < self.set.dt
+    }
+
+    fn json(&self) -> serde_json::Value {
+        let (set, k) = (self.set, self.kernels);
+        serde_json::json!({
+            "set": set.name,
+            "dt_s": set.dt,
+            "pairs": k.n_pairs(),
+            "taps": k.total_taps(),
+            "requested": self.requested.name(),
+            "flown": self.flown().strategy,
+            "plan": plan_json(self.chosen),
+            "strategies": self.runs.iter().map(|r| serde_json::json!({
+                "strategy": r.strategy,
+                "cycles": r.cycles,
+                "respond": stats(&r.respond),
+                "advance": stats(&r.advance),
+                "cycle": stats(&r.cycle),
+                "sustainable_hz": r.sustainable_hz(),
+                "mean_hz": mean_hz(r),
+                "fits_dt": self.fits(r),
+            })).collect::<Vec<_>>(),
+        })
+    }
+
+    fn table(&self) -> String {
+        let (set, k) = (self.set, self.kernels);
+        let mut s = format!(
+            "{}: {} pairs, {} taps, dt {} s ({:.0} Hz)\n{}\n",
+            set.name,
+            k.n_pairs(),
+            k.total_taps(),
+            set.dt,
+            1.0 / set.dt,
+            plan_line(self.chosen)
+        );
+        for r in self.runs {
+            let why = match (self.requested, std::ptr::eq(r, self.flown())) {
+                (Strategy::Auto, true) => "the planner's choice",
+                (Strategy::Auto, false) => "the paper's direct form, for reference",
+                _ => "forced by --strategy",
+            };
+            s += &format!(
+                "\n{} ({why}), {} cycles from trim:\n{:<10} {:>10} {:>10} {:>10} {:>10} {:>10}\n",
+                r.strategy, r.cycles, "", "median", "mean", "p99", "p99.9", "worst"
+            );
+            for (phase, p) in [("respond", &r.respond), ("advance", &r.advance), ("cycle", &r.cycle)] {
+                s += &format!(
+                    "{phase:<10} {:>10} {:>10} {:>10} {:>10} {:>10}\n",
+                    us(p.median),
+                    us(p.mean),
+                    us(p.p99),
+                    us(p.p999),
+                    us(p.max)
+                );
+            }
+            s += &format!(
+                "sustains {:.0} Hz with 99 % of cycles on time ({:.0} Hz on average); the set's dt asks {:.0} Hz{}\n",
+                r.sustainable_hz(),
+                mean_hz(r),
+                1.0 / set.dt,
+                if self.fits(r) { "" } else { ": slower than the set's dt" }
+            );
+        }
+        s
+    }
+}
+
+fn us(ns: f64) -> String {
+    if ns < 1e4 {
+        format!("{ns:.0} ns")
+    } else {
+        format!("{:.1} µs", ns / 1e3)
+    }
 }
 
 /// The plan as JSON (shared with `convo inspect --json`, should it come).
@@ -98,54 +232,6 @@ pub fn plan_json(p: &Plan) -> serde_json::Value {
             "rejected": c.rejected,
         })).collect::<Vec<_>>(),
     })
-}
-
-fn us(ns: f64) -> String {
-    if ns < 1e4 {
-        format!("{ns:.0} ns")
-    } else {
-        format!("{:.1} µs", ns / 1e3)
-    }
-}
-
-fn table(set: &convo_signatures::SignatureSet, k: &Kernels, chosen: &Plan, runs: &[CycleTimes]) -> String {
-    let mut s = format!(
-        "{}: {} pairs, {} taps, dt {} s ({:.0} Hz)\n{}\n",
-        set.name,
-        k.n_pairs(),
-        k.total_taps(),
-        set.dt,
-        1.0 / set.dt,
-        plan_line(chosen)
-    );
-    s += &format!(
-        "{:<12} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>12}\n",
-        "strategy",
-        "resp p50",
-        "resp p99",
-        "adv p50",
-        "adv p99",
-        "cycle mean",
-        "cycle p99",
-        "worst",
-        "sustains"
-    );
-    for r in runs {
-        s += &format!(
-            "{:<12} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9.0} Hz{}\n",
-            r.strategy,
-            us(r.respond.median),
-            us(r.respond.p99),
-            us(r.advance.median),
-            us(r.advance.p99),
-            us(r.cycle.mean),
-            us(r.cycle.p99),
-            us(r.cycle.max),
-            r.sustainable_hz(),
-            if r.cycle.p99 * 1e-9 < set.dt { "" } else { "  (slower than the set's dt)" }
-        );
-    }
-    s
 }
 
 /// The strategy of a plan or candidate in words.
