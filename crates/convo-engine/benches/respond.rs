@@ -94,15 +94,22 @@ fn ns_per_tick() -> f64 {
 }
 
 /// One cycle with `respond` timed by `clock` (module doc): returns the
-/// interval around `respond` and the empty interval after it, in the clock's units.
+/// interval around `respond` and the empty interval after it, in the clock's
+/// units. The inputs are first written into `f`, as the flight loop samples
+/// and guards them into one buffer just before `respond`. `warm`: a first
+/// `respond` untimed, so the timed one finds everything in cache.
 #[inline(always)]
 fn timed_cycle<T: Copy>(
     engine: &mut Engine,
-    f: &[f64],
+    (f, sample): (&mut [f64], &[f64]),
     g: &mut [f64],
-    clock: impl Fn() -> T,
-    diff: impl Fn(T, T) -> f64,
+    (clock, diff): (impl Fn() -> T, impl Fn(T, T) -> f64),
+    warm: bool,
 ) -> (f64, f64) {
+    f.copy_from_slice(sample);
+    if warm {
+        engine.respond(f, g);
+    }
     let t0 = clock();
     engine.respond(f, g);
     let t1 = clock();
@@ -112,31 +119,31 @@ fn timed_cycle<T: Copy>(
     (diff(t0, t1), diff(t1, t2))
 }
 
+fn instant() -> (fn() -> Instant, fn(Instant, Instant) -> f64) {
+    (Instant::now, |a, b| (b - a).as_nanos() as f64)
+}
+
 fn per_cycle_times() {
     let tick_ns = ns_per_tick();
     let all: Vec<Vec<f64>> = (0..CYCLES).map(|n| inputs(12, n)).collect();
     println!("b_6dof_72x7000: respond right after advance, over {CYCLES} cycles (1 tick = {tick_ns:.3} ns):");
-    for (name, mut engine, _) in engines() {
-        let mut g = vec![0.0; engine.n_outputs()];
-        for (clock, raw, empty) in [
-            ("Instant", Vec::with_capacity(CYCLES), Vec::with_capacity(CYCLES)),
-            ("rdtsc", Vec::with_capacity(CYCLES), Vec::with_capacity(CYCLES)),
-        ]
-        .into_iter()
-        .map(|(c, mut raw, mut empty)| {
-            for f in &all {
-                let (r, e) = if c == "Instant" {
-                    timed_cycle(&mut engine, f, &mut g, Instant::now, |a, b| (b - a).as_nanos() as f64)
+    for (name, mut engine, m) in engines() {
+        let (mut f, mut g) = (vec![0.0; m], vec![0.0; engine.n_outputs()]);
+        for (clock, warm) in [("Instant", false), ("rdtsc", false), ("Instant", true)] {
+            let (mut raw, mut empty) = (Vec::with_capacity(CYCLES), Vec::with_capacity(CYCLES));
+            for sample in &all {
+                let f = (&mut f[..], &sample[..]);
+                let (r, e) = if clock == "Instant" {
+                    timed_cycle(&mut engine, f, &mut g, instant(), warm)
                 } else {
-                    timed_cycle(&mut engine, f, &mut g, ticks, |a, b| (b - a) as f64 * tick_ns)
+                    timed_cycle(&mut engine, f, &mut g, (ticks, |a, b| (b - a) as f64 * tick_ns), warm)
                 };
                 raw.push(r);
                 empty.push(e);
             }
-            (c, raw, empty)
-        }) {
             let corrected = raw.iter().zip(&empty).map(|(r, e)| r - e).collect();
-            println!("{name}, timed by {clock}:");
+            let warm = if warm { ", warm (the second respond of the cycle)" } else { "" };
+            println!("{name}, timed by {clock}{warm}:");
             show("  respond + timer", percentiles(raw));
             show("  timer alone", percentiles(empty));
             show("  respond", percentiles(corrected));
@@ -148,15 +155,15 @@ fn bench_respond(c: &mut Criterion) {
     let mut group = c.benchmark_group("b_6dof_72x7000");
     group.sample_size(50).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
     for (name, mut engine, m) in engines() {
-        let mut g = vec![0.0; engine.n_outputs()];
+        let (mut f, mut g) = (vec![0.0; m], vec![0.0; engine.n_outputs()]);
         group.bench_function(format!("respond_after_advance/{name}"), |b| {
             b.iter_custom(|iters| {
                 let all: Vec<Vec<f64>> = (0..iters).map(|n| inputs(m, n as usize)).collect();
                 let mut empty = Vec::with_capacity(iters as usize);
                 let mut spent = 0.0;
-                for f in &all {
-                    let (r, e) =
-                        timed_cycle(&mut engine, f, &mut g, Instant::now, |a, b| (b - a).as_nanos() as f64);
+                for sample in &all {
+                    let f = (&mut f[..], &sample[..]);
+                    let (r, e) = timed_cycle(&mut engine, f, &mut g, instant(), false);
                     spent += r;
                     empty.push(e);
                 }

@@ -194,6 +194,14 @@ pub trait Strategy: Send {
     /// A short name for reports (`"direct"`, `"naive"`, …).
     fn name(&self) -> &'static str;
 
+    /// Whether `respond` is cheap (one multiply-add per pair), so that the
+    /// end of [`Engine::advance`] may run it once to bring its data and code
+    /// into cache for the next cycle (not for a strategy that sums the
+    /// whole history at output time).
+    fn cheap_respond(&self) -> bool {
+        true
+    }
+
     /// Partial answers kept per output (empty if the strategy keeps none).
     fn ring_capacity(&self) -> &[usize] {
         &[]
@@ -381,8 +389,21 @@ impl Engine {
         self.strategy.advance();
         self.advance_tail();
         self.acc.copy_from_slice(&self.pending);
-        self.responded = false;
         self.cycle += 1;
+        if self.strategy.cheap_respond() {
+            // Run the `respond` path once on the held inputs, into scratch:
+            // behind a fold that has just streamed the taps through the
+            // caches, the next `respond` would otherwise find its data and
+            // its instructions in far caches at output time (BENCHMARKS.md,
+            // `respond` as it is flown). Everything it writes the next
+            // `respond` writes again (the held inputs are the ones the
+            // strategy folded), and an `advance` without a `respond` computes
+            // from the same held inputs.
+            let (held, mut scratch) = (std::mem::take(&mut self.held), std::mem::take(&mut self.scratch));
+            self.compute(&held, &mut scratch);
+            (self.held, self.scratch) = (held, scratch);
+        }
+        self.responded = false;
     }
 
     /// The modal tail's deferred work: fold this cycle's inputs into the slow

@@ -74,4 +74,9 @@ impl Strategy for NaiveHistory {
     fn name(&self) -> &'static str {
         "naive"
     }
+
+    /// Its `respond` is the whole sum, not to be run twice a cycle.
+    fn cheap_respond(&self) -> bool {
+        false
+    }
 }
