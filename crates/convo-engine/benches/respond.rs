@@ -119,7 +119,10 @@ fn timed_cycle<T: Copy>(
     (diff(t0, t1), diff(t1, t2))
 }
 
-fn instant() -> (fn() -> Instant, fn(Instant, Instant) -> f64) {
+/// A clock and the ns between two of its readings.
+type Clock<T> = (fn() -> T, fn(T, T) -> f64);
+
+fn instant() -> Clock<Instant> {
     (Instant::now, |a, b| (b - a).as_nanos() as f64)
 }
 
