@@ -3,7 +3,11 @@
 //! (fft-convolver's two-stage convolver, head block 16, tail block 512, one
 //! instance per pair, outputs summed), all in the same run.
 //!
-//! Printed first: per-cycle times (respond, then advance, each timed alone;
+//! Printed first: the staged real FFT ([`convo_engine::fft::staged`]) against
+//! realfft's unsplit transform of the same size, whole and per kind of stage
+//! (the leaves, a butterfly of the radix-2 steps, a bin pair of the split;
+//! least time over many repetitions), and the cost per unit of the schedule's
+//! estimates, to check them. Then per-cycle times (respond, then advance, each timed alone;
 //! the convolver's one call per pair timed as a whole cycle) — mean, median,
 //! p99 and worst, and worst over mean — for the direct form and several
 //! partition layouts, and for the default layout and the convolver the
@@ -114,6 +118,77 @@ fn profile(passes: usize, mut cycle: impl FnMut(Option<usize>)) -> (Vec<f64>, Ve
         }
     }
     (first, least)
+}
+
+/// Least time (ns) of `f` over `reps` repetitions, after one untimed.
+fn least(reps: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    (0..reps)
+        .map(|_| {
+            let t0 = Instant::now();
+            f();
+            t0.elapsed().as_nanos() as f64
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The staged transform against the unsplit one (module doc).
+fn staged_fft_times() {
+    use convo_engine::fft::staged::{Stage, StagedRealFft};
+    use convo_engine::fft::{Complex64, RealFft};
+    const REPS: usize = 400;
+    println!("staged real FFT against realfft's unsplit (least of {REPS}; ns, and ns per unit of estimated cost):");
+    for n in [512usize, 1024, 2048, 4096] {
+        let x: Vec<f64> = (0..n / 2).map(|t| ((t * 7919) % 1000) as f64 / 1000.0 - 0.5).collect();
+        let mut whole = RealFft::new(n);
+        let (mut real, mut spectrum) = (vec![0.0; n], vec![Complex64::new(0.0, 0.0); n / 2 + 1]);
+        let forward = least(REPS, || {
+            real[..x.len()].copy_from_slice(&x);
+            real[x.len()..].iter_mut().for_each(|v| *v = 0.0);
+            whole.forward(&mut real, &mut spectrum);
+        });
+        let inverse = least(REPS, || {
+            let mut s = spectrum.clone();
+            whole.inverse(&mut s, &mut real);
+        });
+        let unit = (n as f64) * (n as f64).log2() + 2.0 * n as f64;
+        println!(
+            "  n {n:>5}: realfft forward {forward:>7.0}, inverse {inverse:>7.0} ({:.3} ns/unit)",
+            forward / unit
+        );
+        for steps in 1..=StagedRealFft::max_steps(n).min(4) {
+            let fft = StagedRealFft::new(n, steps);
+            let mut work = vec![Complex64::new(0.0, 0.0); n / 2];
+            let mut scratch = vec![Complex64::new(0.0, 0.0); fft.scratch_len()];
+            let mut out = vec![Complex64::new(0.0, 0.0); n / 2 + 1];
+            let f = least(REPS, || fft.forward(&x, 0, &mut work, &mut out, &mut scratch));
+            let i = least(REPS, || fft.inverse(&spectrum, &mut work, &mut real, &mut scratch));
+            let stages = fft.forward_stages();
+            let kind = |pick: fn(&Stage) -> bool| -> (f64, f64) {
+                let (mut t, mut c) = (0.0, 0.0);
+                for s in stages.iter().filter(|s| pick(s)) {
+                    t += least(REPS, || fft.forward_stage(s, &x, 0, &mut work, &mut out, &mut scratch));
+                    c += fft.cost(s);
+                }
+                (t, c)
+            };
+            let (leaf, leaf_c) = kind(|s| matches!(s, Stage::Leaf(_)));
+            let (comb, comb_c) = kind(|s| matches!(s, Stage::Combine { .. }));
+            let (split, split_c) = kind(|s| matches!(s, Stage::Split(_)));
+            let dearest = stages.iter().map(|s| fft.cost(s)).fold(0.0, f64::max);
+            println!(
+                "    {steps} steps ({} stages, dearest {:.0}% of the whole): forward {f:>7.0} ({:.2}x), inverse {i:>7.0} ({:.2}x); \
+                 leaves {leaf:.0} ({:.3}/unit), steps {comb:.0} ({:.3}/unit), split {split:.0} ({:.3}/unit)",
+                stages.len(),
+                100.0 * dearest / unit,
+                f / forward,
+                i / inverse,
+                leaf / leaf_c,
+                comb / comb_c.max(1.0),
+                split / split_c,
+            );
+        }
+    }
 }
 
 fn per_cycle_times() {
@@ -338,6 +413,10 @@ fn main() {
     let printed = std::env::var_os("CONVO_BENCH_CRITERION_ONLY").is_none();
     if printed && !std::env::args().any(|a| a == "--list" || a == "--test") {
         if std::env::var_os("CONVO_BENCH_SWITCH_ONLY").is_none() {
+            staged_fft_times();
+            if std::env::var_os("CONVO_BENCH_FFT_ONLY").is_some() {
+                return;
+            }
             per_cycle_times();
             batch_times();
         }

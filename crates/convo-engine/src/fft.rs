@@ -11,11 +11,17 @@
 //!
 //! Once made, [`RealFft::forward`] and [`RealFft::inverse`] allocate nothing
 //! (the scratch is kept here), so they may run on the cycle thread.
+//!
+//! The same transform cut into stages of bounded cost (rustfft leaves, radix-2
+//! combine steps, the real split), for a schedule that spreads one large
+//! transform over several cycles, is [`staged`].
 
 use std::sync::Arc;
 
 pub use realfft::num_complex::Complex64;
 use realfft::{ComplexToReal, RealToComplex};
+
+pub mod staged;
 
 /// A forward/inverse real FFT pair of length `n` with its scratch.
 pub struct RealFft {

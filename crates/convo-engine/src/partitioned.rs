@@ -88,6 +88,7 @@
 use std::sync::Arc;
 
 use crate::direct::DirectForm;
+use crate::fft::staged::{Stage, StagedRealFft};
 use crate::fft::{multiply_add, Complex64, RealFft};
 use crate::switch::{PartialAnswers, SwitchError};
 use crate::{EngineSpec, Kernels, Load, PairKernel, Strategy};
@@ -170,6 +171,9 @@ struct LevelKernels {
     /// The block's work in the order it is done, each item with the
     /// estimated cost of all items up to and including it.
     items: Vec<(Item, f64)>,
+    /// The level's transforms in stages, where one would cost more than the
+    /// schedule's largest item ([`LevelKernels::schedule`]); `None`: whole.
+    staged: Option<StagedRealFft>,
 }
 
 /// One indivisible piece of a block's work.
@@ -177,10 +181,16 @@ struct LevelKernels {
 enum Item {
     /// The forward transform of an input's block.
     Forward(usize),
+    /// A stage of the forward transform of an input's block.
+    ForwardStage(usize, Stage),
     /// Bins `bins` of a unit's sum of products.
     Products { unit: usize, bins: std::ops::Range<usize> },
     /// The unit's inverse transform, added into the ring.
     Inverse(usize),
+    /// A stage of the unit's inverse transform.
+    InverseStage(usize, Stage),
+    /// The unit's staged inverse transform added into the ring.
+    AddOut(usize),
 }
 
 /// Bins multiplied per [`Item::Products`]: small enough that no item costs
@@ -193,9 +203,29 @@ impl LevelKernels {
     /// for a level without units). Costs: a transform `n·log₂n` plus the `2n`
     /// values it copies in or adds out, a complex multiply-add 4 (flops,
     /// roughly; the ratio matches the planner's calibration on this machine).
-    fn schedule(&mut self, m: usize, block: usize) {
+    /// A transform dearer than `largest` is cut into stages
+    /// ([`crate::fft::staged`]), as few radix-2 steps as bring every stage
+    /// within `largest` (or the most there are), each stage an item of its
+    /// own cost; the staged inverse's addition into the ring is one more.
+    fn schedule(&mut self, m: usize, block: usize, largest: f64) {
         let n = (2 * block) as f64;
         let fft = n * n.log2() + 2.0 * n;
+        self.staged = None;
+        if fft > largest {
+            let most = StagedRealFft::max_steps(2 * block);
+            for steps in 1..=most {
+                let plan = StagedRealFft::new(2 * block, steps);
+                // The level keeps `block` values of scratch for the leaves.
+                if plan.scratch_len() > block {
+                    break;
+                }
+                let dearest = plan.forward_stages().iter().map(|s| plan.cost(s)).fold(0.0, f64::max);
+                self.staged = Some(plan);
+                if dearest <= largest {
+                    break;
+                }
+            }
+        }
         let mut total = 0.0;
         let mut push = |items: &mut Vec<(Item, f64)>, item, cost: f64| {
             total += cost;
@@ -204,7 +234,15 @@ impl LevelKernels {
         let mut items = Vec::new();
         if !self.units.is_empty() {
             for j in 0..m {
-                push(&mut items, Item::Forward(j), fft);
+                match &self.staged {
+                    None => push(&mut items, Item::Forward(j), fft),
+                    Some(plan) => {
+                        for stage in plan.forward_stages() {
+                            let cost = plan.cost(&stage);
+                            push(&mut items, Item::ForwardStage(j, stage), cost);
+                        }
+                    }
+                }
             }
         }
         for (u, unit) in self.units.iter().enumerate() {
@@ -219,7 +257,16 @@ impl LevelKernels {
                 );
                 from = to;
             }
-            push(&mut items, Item::Inverse(u), fft);
+            match &self.staged {
+                None => push(&mut items, Item::Inverse(u), fft),
+                Some(plan) => {
+                    for stage in plan.inverse_stages() {
+                        let cost = plan.cost(&stage);
+                        push(&mut items, Item::InverseStage(u, stage), cost);
+                    }
+                    push(&mut items, Item::AddOut(u), 2.0 * n);
+                }
+            }
         }
         self.items = items;
     }
@@ -278,7 +325,7 @@ impl PartitionedForm {
         };
         let mut head = Kernels::from_valid(&head_spec);
         head.capacity.clone_from(&kernels.capacity);
-        let levels: Vec<Arc<LevelKernels>> = layout
+        let mut levels: Vec<LevelKernels> = layout
             .levels
             .iter()
             .map(|level| {
@@ -290,6 +337,7 @@ impl PartitionedForm {
                     units: Vec::new(),
                     terms: Vec::new(),
                     items: Vec::new(),
+                    staged: None,
                 };
                 for output in 0..kernels.n_outputs() {
                     for segment in 0..level.segments {
@@ -311,10 +359,17 @@ impl PartitionedForm {
                         }
                     }
                 }
-                lk.schedule(kernels.n_inputs, b);
-                Arc::new(lk)
+                lk.schedule(kernels.n_inputs, b, f64::INFINITY);
+                lk
             })
             .collect();
+        // The steady supply per cycle with whole transforms; items within a
+        // share of it (module doc).
+        let supply: f64 = levels.iter().zip(&layout.levels).map(|(k, l)| k.total() / l.block as f64).sum();
+        for (k, l) in levels.iter_mut().zip(&layout.levels) {
+            k.schedule(kernels.n_inputs, l.block, LARGEST_SHARE * supply);
+        }
+        let levels: Vec<Arc<LevelKernels>> = levels.into_iter().map(Arc::new).collect();
         let max_item = levels.iter().flat_map(|k| (0..k.items.len()).map(|i| k.cost(i))).fold(0.0, f64::max);
         PartitionedForm { kernels, head, layout, levels, direct_below, max_item }
     }
@@ -334,6 +389,10 @@ impl PartitionedForm {
         self.direct_below
     }
 }
+
+/// The largest item the schedule cuts the transforms to, as a share of the
+/// supply per cycle (module doc).
+const LARGEST_SHARE: f64 = 0.5;
 
 /// Job buffers per level (module doc): the block in progress, and blocks cut
 /// short by `continue` swaps whose work is still pending.
@@ -357,6 +416,10 @@ struct Job {
     x: Vec<Complex64>,
     /// The sum of products of the unit in progress.
     sum: Vec<Complex64>,
+    /// A staged transform in progress: its `B` complex points, and the
+    /// inverse's `2B` real values.
+    stage: Vec<Complex64>,
+    out: Vec<f64>,
     /// The cycle of position 0 of the block.
     start: u64,
     /// The last cycle (of the rings' heads) by which it must be done.
@@ -376,6 +439,8 @@ impl Job {
             to: 0,
             x: vec![Complex64::new(0.0, 0.0); m * (b + 1)],
             sum: vec![Complex64::new(0.0, 0.0); b + 1],
+            stage: vec![Complex64::new(0.0, 0.0); b],
+            out: vec![0.0; 2 * b],
             start: 0,
             deadline: 0,
             done: 0,
@@ -404,6 +469,8 @@ struct LevelState {
     since: usize,
     /// Transform scratch, `2B`.
     real: Vec<f64>,
+    /// The staged transforms' leaf scratch, `B`.
+    scratch: Vec<Complex64>,
     jobs: Vec<Job>,
 }
 
@@ -417,6 +484,7 @@ impl LevelState {
             filled: 0,
             since: 0,
             real: vec![0.0; 2 * b],
+            scratch: vec![Complex64::new(0.0, 0.0); b],
             jobs: (0..JOB_SLOTS).map(|_| Job::new(m, b)).collect(),
         }
     }
@@ -424,17 +492,39 @@ impl LevelState {
     /// Runs the next item of job `j` (which has one); `now` is the cycle of the rings' heads.
     fn step(&mut self, j: usize, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
         let b = self.level.block;
-        let Job { kernels, work, from, to, x, sum, start, done, .. } = &mut self.jobs[j];
+        let Job { kernels, work, from, to, x, sum, stage, out, start, done, .. } = &mut self.jobs[j];
         let Some(k) = kernels.as_deref() else { return };
-        match &k.items[*done].0 {
-            &Item::Forward(j) => {
+        // The unit's product, whose first value is for cycle start + o + sB, into its ring.
+        let level = self.level;
+        let mut add = |u: usize, values: &[f64]| {
+            let unit = &k.units[u];
+            let first = *start + (level.offset + unit.segment * b) as u64;
+            debug_assert!(first >= now, "a partitioned block finished late");
+            let ahead = first.saturating_sub(now) as usize;
+            add_ahead(rings.output_mut(unit.output), heads[unit.output], ahead, &values[..2 * b - 1]);
+        };
+        let scratch = &mut self.scratch;
+        match (&k.items[*done].0, &k.staged) {
+            (&Item::Forward(j), _) => {
                 let real = &mut self.real;
                 real[..*from].iter_mut().for_each(|v| *v = 0.0);
                 real[*from..*to].copy_from_slice(&work[j * b + *from..j * b + *to]);
                 real[*to..].iter_mut().for_each(|v| *v = 0.0);
                 self.fft.forward(real, &mut x[j * (b + 1)..(j + 1) * (b + 1)]);
             }
-            Item::Products { unit, bins } => {
+            (Item::ForwardStage(j, s), Some(plan)) => {
+                let input = &work[j * b + *from..j * b + *to];
+                let spectrum = &mut x[j * (b + 1)..(j + 1) * (b + 1)];
+                plan.forward_stage(s, input, *from, stage, spectrum, &mut scratch[..plan.scratch_len()]);
+            }
+            (Item::InverseStage(_, s), Some(plan)) => {
+                plan.inverse_stage(s, sum, stage, out, &mut scratch[..plan.scratch_len()]);
+            }
+            (&Item::AddOut(u), _) => add(u, out),
+            (Item::ForwardStage(..) | Item::InverseStage(..), None) => {
+                debug_assert!(false, "a staged item without a staged transform");
+            }
+            (Item::Products { unit, bins }, _) => {
                 let sum = &mut sum[bins.clone()];
                 sum.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
                 for &(input, at) in &k.terms[k.units[*unit].terms.clone()] {
@@ -442,14 +532,9 @@ impl LevelState {
                     multiply_add(sum, x, &k.spectra[at + bins.start..at + bins.end]);
                 }
             }
-            &Item::Inverse(u) => {
-                let unit = &k.units[u];
+            (&Item::Inverse(u), _) => {
                 self.fft.inverse(sum, &mut self.real);
-                // The product's first value is for cycle start + o + sB.
-                let first = *start + (self.level.offset + unit.segment * b) as u64;
-                debug_assert!(first >= now, "a partitioned block finished late");
-                let ahead = first.saturating_sub(now) as usize;
-                add_ahead(rings.output_mut(unit.output), heads[unit.output], ahead, &self.real[..2 * b - 1]);
+                add(u, &self.real);
             }
         }
         *done += 1;
