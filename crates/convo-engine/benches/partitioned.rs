@@ -164,7 +164,7 @@ fn staged_fft_times() {
             let f = least(REPS, || fft.forward(&x, 0, &mut work, &mut out, &mut scratch));
             let i = least(REPS, || fft.inverse(&spectrum, &mut work, &mut real, &mut scratch));
             let stages = fft.forward_stages();
-            let kind = |pick: fn(&Stage) -> bool| -> (f64, f64) {
+            let mut kind = |pick: fn(&Stage) -> bool| -> (f64, f64) {
                 let (mut t, mut c) = (0.0, 0.0);
                 for s in stages.iter().filter(|s| pick(s)) {
                     t += least(REPS, || fft.forward_stage(s, &x, 0, &mut work, &mut out, &mut scratch));
@@ -212,6 +212,11 @@ fn per_cycle_times() {
             black_box(&g);
         });
         report(name, cycle);
+        if let Ok(convo_engine::Form::Partitioned(form)) =
+            convo_engine::Form::for_configurations(std::slice::from_ref(&s.spec), kind).map(|mut f| f.remove(0))
+        {
+            println!("    transforms staged in radix-2 steps, per level: {:?}", form.transform_steps());
+        }
         show("  respond", percentiles(respond));
         if passes > 1 {
             report(&format!("  least of {passes} passes"), least);

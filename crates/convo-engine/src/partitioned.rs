@@ -187,8 +187,8 @@ enum Item {
     Products { unit: usize, bins: std::ops::Range<usize> },
     /// The unit's inverse transform, added into the ring.
     Inverse(usize),
-    /// A stage of the unit's inverse transform.
-    InverseStage(usize, Stage),
+    /// A stage of the inverse transform of the unit whose products precede it.
+    InverseStage(Stage),
     /// The unit's staged inverse transform added into the ring.
     AddOut(usize),
 }
@@ -262,7 +262,7 @@ impl LevelKernels {
                 Some(plan) => {
                     for stage in plan.inverse_stages() {
                         let cost = plan.cost(&stage);
-                        push(&mut items, Item::InverseStage(u, stage), cost);
+                        push(&mut items, Item::InverseStage(stage), cost);
                     }
                     push(&mut items, Item::AddOut(u), 2.0 * n);
                 }
@@ -387,6 +387,12 @@ impl PartitionedForm {
     /// Pairs up to this length are flown whole by the direct form.
     pub fn direct_below(&self) -> usize {
         self.direct_below
+    }
+
+    /// Per level, the radix-2 steps its transforms are staged in
+    /// ([`crate::fft::staged`]; `None`: each transform is one item).
+    pub fn transform_steps(&self) -> Vec<Option<usize>> {
+        self.levels.iter().map(|k| k.staged.as_ref().map(StagedRealFft::steps)).collect()
     }
 }
 
@@ -517,7 +523,7 @@ impl LevelState {
                 let spectrum = &mut x[j * (b + 1)..(j + 1) * (b + 1)];
                 plan.forward_stage(s, input, *from, stage, spectrum, &mut scratch[..plan.scratch_len()]);
             }
-            (Item::InverseStage(_, s), Some(plan)) => {
+            (Item::InverseStage(s), Some(plan)) => {
                 plan.inverse_stage(s, sum, stage, out, &mut scratch[..plan.scratch_len()]);
             }
             (&Item::AddOut(u), _) => add(u, out),

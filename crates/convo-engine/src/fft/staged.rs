@@ -77,7 +77,8 @@ pub struct StagedRealFft {
     leaf: usize,
     leaf_forward: Arc<dyn Fft<f64>>,
     leaf_inverse: Arc<dyn Fft<f64>>,
-    /// `W_N^q`, `q < N/2`: the butterflies' twiddles.
+    /// Step `σ`'s twiddles `W_{2h}^q`, `q < h = 2^σ·M`, at `h − M … 2h − M`
+    /// (contiguous per step, so that the butterflies stream them).
     combine: Arc<[Complex64]>,
     /// `W_n^k`, `k ≤ N/2`: the split's twiddles.
     split: Arc<[Complex64]>,
@@ -94,8 +95,8 @@ impl std::fmt::Debug for StagedRealFft {
 /// Estimated cost of a butterfly and of one bin pair of the split, in the
 /// unit where an `n`-point transform costs `n·log₂n + 2n` (measured against
 /// rustfft's leaves on the development machine: `benches/partitioned.rs`).
-const BUTTERFLY_COST: f64 = 6.0;
-const SPLIT_COST: f64 = 10.0;
+const BUTTERFLY_COST: f64 = 8.0;
+const SPLIT_COST: f64 = 16.0;
 
 fn twiddle(k: usize, n: usize) -> Complex64 {
     let a = -2.0 * PI * k as f64 / n as f64;
@@ -124,7 +125,8 @@ impl StagedRealFft {
         let half = n / 2;
         let leaf = half >> steps;
         let mut planner = rustfft::FftPlanner::<f64>::new();
-        let combine: Arc<[Complex64]> = (0..half / 2).map(|q| twiddle(q, half)).collect();
+        let combine: Arc<[Complex64]> =
+            (0..steps).flat_map(|s| (0..leaf << s).map(move |q| twiddle(q, 2 * (leaf << s)))).collect();
         let split: Arc<[Complex64]> = (0..=half / 2).map(|k| twiddle(k, n)).collect();
         let mut fft = StagedRealFft {
             n,
@@ -232,7 +234,8 @@ impl StagedRealFft {
         match stage {
             &Stage::Leaf(p) => {
                 let (r, stride, m) = (self.bit_reverse(p), 1 << self.steps, self.leaf);
-                let value = |u: usize| if u >= at && u - at < x.len() { x[u - at] } else { 0.0 };
+                // Real point u is x[u − at] where that exists (one wrapping compare), else zero.
+                let value = |u: usize| x.get(u.wrapping_sub(at)).copied().unwrap_or(0.0);
                 let block = &mut work[p * m..(p + 1) * m];
                 for (t, z) in block.iter_mut().enumerate() {
                     let u = 2 * (stride * t + r);
@@ -242,19 +245,15 @@ impl StagedRealFft {
             }
             Stage::Combine { step, butterflies } => {
                 let h = self.leaf << step;
-                let shift = self.steps - 1 - step;
-                for i in butterflies.clone() {
-                    let (g, q) = (i / h, i % h);
-                    let a = 2 * h * g + q;
-                    let t = work[a + h] * self.combine[q << shift];
-                    work[a + h] = work[a] - t;
-                    work[a] += t;
-                }
+                self.butterflies(h, butterflies, work, |a, b, w| {
+                    let t = *b * w;
+                    *b = *a - t;
+                    *a += t;
+                });
             }
             Stage::Split(bins) => {
                 for k in bins.clone() {
-                    let zk = work[k % half];
-                    let zc = work[(half - k) % half].conj();
+                    let (zk, zc) = if k == 0 { (work[0], work[0].conj()) } else { (work[k], work[half - k].conj()) };
                     let e = (zk + zc) * 0.5;
                     let d = zk - zc;
                     let o = Complex64::new(0.5 * d.im, -0.5 * d.re);
@@ -296,14 +295,11 @@ impl StagedRealFft {
             }
             Stage::Combine { step, butterflies } => {
                 let h = self.leaf << step;
-                let shift = self.steps - 1 - step;
-                for i in butterflies.clone() {
-                    let (g, q) = (i / h, i % h);
-                    let a = 2 * h * g + q;
-                    let (x, y) = (work[a], work[a + h]);
-                    work[a] = x + y;
-                    work[a + h] = (x - y) * self.combine[q << shift].conj();
-                }
+                self.butterflies(h, butterflies, work, |a, b, w| {
+                    let (x, y) = (*a, *b);
+                    *a = x + y;
+                    *b = (x - y) * w.conj();
+                });
             }
             Stage::Split(bins) => {
                 let bin = |k: usize| {
@@ -318,13 +314,37 @@ impl StagedRealFft {
                     let (xk, xc) = (bin(k), bin(half - k).conj());
                     let e = xk + xc;
                     let o = (xk - xc) * self.split[k].conj();
-                    work[k % half] = Complex64::new(e.re - o.im, e.im + o.re);
+                    work[k] = Complex64::new(e.re - o.im, e.im + o.re);
                     if k != 0 && half - k != k {
                         let (e, o) = (e.conj(), o.conj());
                         work[half - k] = Complex64::new(e.re - o.im, e.im + o.re);
                     }
                 }
             }
+        }
+    }
+
+    /// Runs `f(a, b, W_{2h}^q)` on the butterflies `range` of a radix-2 step
+    /// of half-size `h`: butterfly `i` is `q = i mod h` of group `g = i / h`,
+    /// on `a = Y[2hg + q]`, `b = Y[2hg + h + q]` (no division in the loop).
+    fn butterflies(
+        &self,
+        h: usize,
+        range: &Range<usize>,
+        work: &mut [Complex64],
+        mut f: impl FnMut(&mut Complex64, &mut Complex64, Complex64),
+    ) {
+        let twiddles = &self.combine[h - self.leaf..2 * h - self.leaf];
+        let mut i = range.start;
+        while i < range.end {
+            let (g, q0) = (i / h, i % h);
+            let q1 = h.min(q0 + range.end - i);
+            let group = &mut work[2 * h * g..2 * h * (g + 1)];
+            let (low, high) = group.split_at_mut(h);
+            for ((a, b), &w) in low[q0..q1].iter_mut().zip(&mut high[q0..q1]).zip(&twiddles[q0..q1]) {
+                f(a, b, w);
+            }
+            i += q1 - q0;
         }
     }
 
