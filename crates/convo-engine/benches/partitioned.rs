@@ -219,7 +219,12 @@ fn per_cycle_times() {
         }
         show("  respond", percentiles(respond));
         if passes > 1 {
+            let mut worst: Vec<usize> = (0..CYCLES).collect();
+            worst.sort_by(|&a, &b| least[b].total_cmp(&least[a]));
+            let worst: Vec<String> =
+                worst[..8].iter().map(|&n| format!("{n} ({:.1} µs)", least[n] / 1e3)).collect();
             report(&format!("  least of {passes} passes"), least);
+            println!("    its worst cycles: {}", worst.join(", "));
         }
     }
     let mut conv = Convolvers::new(&s.spec);

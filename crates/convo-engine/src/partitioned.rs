@@ -193,6 +193,14 @@ enum Item {
     AddOut(usize),
 }
 
+/// Estimated cost of one complex multiply-add of the products, in the unit
+/// where a transform of `n` points costs `n·log₂n + 2n`: timed item by item
+/// in the bench's flight of set (b) (module doc), where the spectra of the
+/// large levels come from memory. The first chunk of a unit, which starts
+/// the streams of its terms' spectra, was timed at 2–3 times the others: it
+/// is given the cost of one more chunk.
+const PRODUCT_COST: f64 = 8.0;
+
 /// Bins multiplied per [`Item::Products`]: small enough that no item costs
 /// much more than a transform.
 const BINS_PER_ITEM: usize = 64;
@@ -250,10 +258,11 @@ impl LevelKernels {
             let mut from = 0;
             while from <= block {
                 let to = (from + BINS_PER_ITEM).min(block + 1);
+                let cold = if from == 0 { BINS_PER_ITEM } else { 0 };
                 push(
                     &mut items,
                     Item::Products { unit: u, bins: from..to },
-                    4.0 * terms * (to - from) as f64,
+                    PRODUCT_COST * terms * (to - from + cold) as f64,
                 );
                 from = to;
             }
