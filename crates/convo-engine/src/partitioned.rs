@@ -258,7 +258,7 @@ impl LevelKernels {
             let mut from = 0;
             while from <= block {
                 let to = (from + BINS_PER_ITEM).min(block + 1);
-                let cold = if from == 0 { BINS_PER_ITEM } else { 0 };
+                let cold = if from == 0 { to - from } else { 0 };
                 push(
                     &mut items,
                     Item::Products { unit: u, bins: from..to },

@@ -95,6 +95,9 @@ fn steady_cycles(engine: &mut Engine, from: usize, cycles: usize) -> usize {
 /// Small blocks, so that the short kernels here reach several FFT levels.
 const PARTITIONED: StrategyKind = StrategyKind::Partitioned { first_block: 2, max_block: 8 };
 
+/// Blocks whose transforms are staged ([`convo_engine::fft::staged`]) for the kernels here.
+const STAGED: StrategyKind = StrategyKind::Partitioned { first_block: 16, max_block: 16 };
+
 #[test]
 fn cycle_loop_and_switches_allocate_nothing() {
     for (orders, strategy) in [
@@ -104,11 +107,20 @@ fn cycle_loop_and_switches_allocate_nothing() {
         ([0, 1, 2], "naive"),
         ([0, 0, 0], "partitioned"),
         ([0, 1, 2], "partitioned"),
+        ([0, 1, 2], "staged"),
     ] {
         let s = spec(orders, 1.0);
         let mut engine = match strategy {
             "naive" => Engine::naive(&s).unwrap(),
             "partitioned" => Engine::with_kind(&s, PARTITIONED).unwrap(),
+            "staged" => {
+                let Form::Partitioned(form) = Form::for_configurations(&[s.clone()], STAGED).unwrap().remove(0)
+                else {
+                    panic!("a partitioned form")
+                };
+                assert!(form.transform_steps().iter().any(Option::is_some), "no staged level");
+                Engine::from_form(Form::Partitioned(form))
+            }
             _ => Engine::new(&s).unwrap(),
         };
         steady_cycles(&mut engine, 0, 50); // warm-up
@@ -139,8 +151,17 @@ fn cycle_loop_and_switches_allocate_nothing() {
     assert_eq!(switched, 0, "switching allocated");
 
     // The same switches for the partitioned strategy, through prepared forms.
-    let mut forms =
-        Form::for_configurations(&[spec([0, 1, 2], 1.0), spec([0, 1, 2], -0.5)], PARTITIONED).unwrap();
+    for kind in [PARTITIONED, STAGED] {
+        partitioned_switches_allocate_nothing(kind, &mut state, &mut correction);
+    }
+    // The counter does count: making a state allocates.
+    assert!(allocations_in(|| drop(EngineState::zeroed(&other))) > 0);
+    modal_tails_and_their_switches_allocate_nothing();
+}
+
+/// `continue` swaps, exports, imports and additions of states on a partitioned layout.
+fn partitioned_switches_allocate_nothing(kind: StrategyKind, state: &mut EngineState, correction: &mut EngineState) {
+    let mut forms = Form::for_configurations(&[spec([0, 1, 2], 1.0), spec([0, 1, 2], -0.5)], kind).unwrap();
     let mut other_form = forms.pop().unwrap();
     let mut engine = Engine::from_form(forms.pop().unwrap());
     steady_cycles(&mut engine, 0, 50);
@@ -149,21 +170,18 @@ fn cycle_loop_and_switches_allocate_nothing() {
             if n % 3 == 0 {
                 engine.switch_form(&mut other_form).unwrap();
             }
-            engine.export_state(&mut state).unwrap();
+            engine.export_state(state).unwrap();
             if n % 5 == 0 {
-                engine.import_state(&state).unwrap();
+                engine.import_state(state).unwrap();
             }
             correction.cycle = engine.cycle().saturating_sub(5);
-            engine.add_state(&mut correction).unwrap();
+            engine.add_state(correction).unwrap();
             let mut out = [0.0; 3];
             engine.respond(&input(n), &mut out);
             engine.advance();
         }
     });
-    assert_eq!(switched, 0, "partitioned switching allocated");
-    // The counter does count: making a state allocates.
-    assert!(allocations_in(|| drop(EngineState::zeroed(&other))) > 0);
-    modal_tails_and_their_switches_allocate_nothing();
+    assert_eq!(switched, 0, "{kind:?}: partitioned switching allocated");
 }
 
 /// `spec` with a modal tail: a damped oscillation, a real pole and a pole at

@@ -215,6 +215,28 @@ fn a_partitioned_swap_leaves_its_pending_work_for_later_cycles() {
     assert!(strategy.pending_jobs() <= 4, "the old form's blocks are done within 2·B_max cycles");
 }
 
+/// The default layout's tests above reach a level whose transforms are
+/// staged (so the staged FFT's items are what those tests check against the
+/// sum), while the smallest blocks keep whole transforms.
+#[test]
+fn the_tests_fly_staged_transforms() {
+    let spec = EngineSpec {
+        n_inputs: 2,
+        n_outputs: 1,
+        output_order: vec![0],
+        pairs: (0..2)
+            .map(|j| PairKernel { input: j, output: 0, taps: (0..90).map(|k| 1.0 / (1 + k + j) as f64).collect() })
+            .collect(),
+        tail: None,
+    };
+    let steps = |kind| match Form::for_configurations(std::slice::from_ref(&spec), kind).unwrap().remove(0) {
+        Form::Partitioned(form) => form.transform_steps(),
+        _ => panic!("a partitioned form"),
+    };
+    assert!(steps(StrategyKind::PARTITIONED).iter().any(|s| s.is_some_and(|s| s >= 1)));
+    assert!(steps(StrategyKind::Partitioned { first_block: 2, max_block: 8 }).iter().all(Option::is_none));
+}
+
 /// The cuts cover every tap once, each level has the cycles its work needs.
 #[test]
 fn layouts_cover_the_kernel_and_leave_time_for_the_work() {
