@@ -137,7 +137,9 @@ fn staged_fft_times() {
     use convo_engine::fft::staged::{Stage, StagedRealFft};
     use convo_engine::fft::{Complex64, RealFft};
     const REPS: usize = 400;
-    println!("staged real FFT against realfft's unsplit (least of {REPS}; ns, and ns per unit of estimated cost):");
+    println!(
+        "staged real FFT against realfft's unsplit (least of {REPS}; ns, and ns per unit of estimated cost):"
+    );
     for n in [512usize, 1024, 2048, 4096] {
         let x: Vec<f64> = (0..n / 2).map(|t| ((t * 7919) % 1000) as f64 / 1000.0 - 0.5).collect();
         let mut whole = RealFft::new(n);
@@ -213,7 +215,8 @@ fn per_cycle_times() {
         });
         report(name, cycle);
         if let Ok(convo_engine::Form::Partitioned(form)) =
-            convo_engine::Form::for_configurations(std::slice::from_ref(&s.spec), kind).map(|mut f| f.remove(0))
+            convo_engine::Form::for_configurations(std::slice::from_ref(&s.spec), kind)
+                .map(|mut f| f.remove(0))
         {
             println!("    transforms staged in radix-2 steps, per level: {:?}", form.transform_steps());
         }

@@ -39,8 +39,31 @@
 //!
 //! A block's work is a *job*: `m` forward transforms, then per (output,
 //! segment) present the products summed over the inputs, in chunks of 64
-//! bins, and one inverse transform — a list of items with estimated costs (a
-//! transform `n·log₂n` plus its `2n` copies, a complex multiply-add 4). The
+//! bins, and one inverse transform — a list of items with estimated costs:
+//!
+//! ```text
+//! whole transform of n = 2B points      n·log₂n + 2n          (its copies in or out)
+//! staged: leaf of M complex points      2M·log₂M + 4M          (crate::fft::staged)
+//!         radix-2 butterfly             8,   split bin pair 16
+//!         the inverse added to the ring 2n
+//! product chunk                         8 · terms · bins       (twice that for a unit's first chunk)
+//! ```
+//!
+//! The transform and stage constants are least times against realfft's whole
+//! transform (`benches/partitioned.rs` prints them); the products' were timed
+//! item by item in the flight of set (b), where the large levels' spectra
+//! come from memory and a unit's first chunk, which starts the streams of
+//! its terms' spectra, took two to three times the others. A level whose
+//! whole transform would cost more than half the supply per cycle (the sum
+//! of all levels' work per cycle with whole transforms) has its transforms
+//! staged ([`crate::fft::staged`]): the real FFT as the half-length complex
+//! one of the packed sequence by `s` radix-2 decimation-in-time steps over
+//! `2^s` rustfft leaves, then the real split (the inverse in reverse), with
+//! the fewest steps that bring every stage within that half (or the most
+//! there are, leaves of 8 points); each leaf, each range of butterflies and
+//! of the split is an item. On set (b) with blocks 32..1024 that stages the
+//! 1024- and 2048-point transforms (one and two steps); the smaller levels
+//! keep one item per transform. The
 //! block starting at cycle `S` is complete at the `advance` into cycle
 //! `S + B`; the earliest partial answer it makes is for cycle `S + o = S + 2B`,
 //! so its job has the `B` advances up to the one into `S + 2B − 1` (its
@@ -56,9 +79,11 @@
 //! reserved in it); an item still left at its job's deadline, by the
 //! rounding to whole items, is done then. In steady state every level has
 //! one job in its window, so every cycle gets the same budget: a cycle
-//! costs the head and the mean rate, or the head and one largest item (a
-//! transform of `2·B_max` points, which is indivisible here and so bounds
-//! the worst cycle: BENCHMARKS.md). Spreading each level on
+//! costs the head and the mean rate, give or take one item, now at most
+//! about half the rate, where a whole transform of `2·B_max` points used to
+//! be the largest item and so the worst cycle. What is left of the worst
+//! cycle (BENCHMARKS.md) is the estimates' error: the same estimated work
+//! takes longer where it comes from memory. Spreading each level on
 //! its own instead (the first version) let the levels' largest items fall
 //! into one cycle at their common block boundaries.
 //!
@@ -198,7 +223,7 @@ enum Item {
 /// in the bench's flight of set (b) (module doc), where the spectra of the
 /// large levels come from memory. The first chunk of a unit, which starts
 /// the streams of its terms' spectra, was timed at 2–3 times the others: it
-/// is given the cost of one more chunk.
+/// is costed twice.
 const PRODUCT_COST: f64 = 8.0;
 
 /// Bins multiplied per [`Item::Products`]: small enough that no item costs

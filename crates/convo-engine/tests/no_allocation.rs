@@ -114,7 +114,8 @@ fn cycle_loop_and_switches_allocate_nothing() {
             "naive" => Engine::naive(&s).unwrap(),
             "partitioned" => Engine::with_kind(&s, PARTITIONED).unwrap(),
             "staged" => {
-                let Form::Partitioned(form) = Form::for_configurations(&[s.clone()], STAGED).unwrap().remove(0)
+                let Form::Partitioned(form) =
+                    Form::for_configurations(std::slice::from_ref(&s), STAGED).unwrap().remove(0)
                 else {
                     panic!("a partitioned form")
                 };
@@ -160,7 +161,11 @@ fn cycle_loop_and_switches_allocate_nothing() {
 }
 
 /// `continue` swaps, exports, imports and additions of states on a partitioned layout.
-fn partitioned_switches_allocate_nothing(kind: StrategyKind, state: &mut EngineState, correction: &mut EngineState) {
+fn partitioned_switches_allocate_nothing(
+    kind: StrategyKind,
+    state: &mut EngineState,
+    correction: &mut EngineState,
+) {
     let mut forms = Form::for_configurations(&[spec([0, 1, 2], 1.0), spec([0, 1, 2], -0.5)], kind).unwrap();
     let mut other_form = forms.pop().unwrap();
     let mut engine = Engine::from_form(forms.pop().unwrap());

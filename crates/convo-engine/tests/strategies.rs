@@ -225,7 +225,11 @@ fn the_tests_fly_staged_transforms() {
         n_outputs: 1,
         output_order: vec![0],
         pairs: (0..2)
-            .map(|j| PairKernel { input: j, output: 0, taps: (0..90).map(|k| 1.0 / (1 + k + j) as f64).collect() })
+            .map(|j| PairKernel {
+                input: j,
+                output: 0,
+                taps: (0..90).map(|k| 1.0 / (1 + k + j) as f64).collect(),
+            })
             .collect(),
         tail: None,
     };

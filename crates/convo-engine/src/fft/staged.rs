@@ -121,7 +121,7 @@ impl StagedRealFft {
     /// If `n` is not a power of two of at least 4, or `steps` is too many (a programming error).
     pub fn new(n: usize, steps: usize) -> StagedRealFft {
         assert!(n.is_power_of_two() && n >= 4, "a staged FFT of {n} points");
-        assert!(steps <= Self::max_steps(n).max(0), "{steps} steps for {n} points");
+        assert!(steps <= Self::max_steps(n), "{steps} steps for {n} points");
         let half = n / 2;
         let leaf = half >> steps;
         let mut planner = rustfft::FftPlanner::<f64>::new();
@@ -253,7 +253,8 @@ impl StagedRealFft {
             }
             Stage::Split(bins) => {
                 for k in bins.clone() {
-                    let (zk, zc) = if k == 0 { (work[0], work[0].conj()) } else { (work[k], work[half - k].conj()) };
+                    let (zk, zc) =
+                        if k == 0 { (work[0], work[0].conj()) } else { (work[k], work[half - k].conj()) };
                     let e = (zk + zc) * 0.5;
                     let d = zk - zc;
                     let o = Complex64::new(0.5 * d.im, -0.5 * d.re);
@@ -363,7 +364,13 @@ impl StagedRealFft {
     }
 
     /// The whole inverse transform (every stage in turn).
-    pub fn inverse(&self, spectrum: &[Complex64], work: &mut [Complex64], real: &mut [f64], scratch: &mut [Complex64]) {
+    pub fn inverse(
+        &self,
+        spectrum: &[Complex64],
+        work: &mut [Complex64],
+        real: &mut [f64],
+        scratch: &mut [Complex64],
+    ) {
         for stage in self.inverse_stages() {
             self.inverse_stage(&stage, spectrum, work, real, scratch);
         }
