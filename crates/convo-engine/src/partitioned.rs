@@ -39,8 +39,31 @@
 //!
 //! A block's work is a *job*: `m` forward transforms, then per (output,
 //! segment) present the products summed over the inputs, in chunks of 64
-//! bins, and one inverse transform — a list of items with estimated costs (a
-//! transform `n·log₂n` plus its `2n` copies, a complex multiply-add 4). The
+//! bins, and one inverse transform — a list of items with estimated costs:
+//!
+//! ```text
+//! whole transform of n = 2B points      n·log₂n + 2n          (its copies in or out)
+//! staged: leaf of M complex points      2M·log₂M + 4M          (crate::fft::staged)
+//!         radix-2 butterfly             8,   split bin pair 16
+//!         the inverse added to the ring 2n
+//! product chunk                         8 · terms · bins       (twice that for a unit's first chunk)
+//! ```
+//!
+//! The transform and stage constants are least times against realfft's whole
+//! transform (`benches/partitioned.rs` prints them); the products' were timed
+//! item by item in the flight of set (b), where the large levels' spectra
+//! come from memory and a unit's first chunk, which starts the streams of
+//! its terms' spectra, took two to three times the others. A level whose
+//! whole transform would cost more than half the supply per cycle (the sum
+//! of all levels' work per cycle with whole transforms) has its transforms
+//! staged ([`crate::fft::staged`]): the real FFT as the half-length complex
+//! one of the packed sequence by `s` radix-2 decimation-in-time steps over
+//! `2^s` rustfft leaves, then the real split (the inverse in reverse), with
+//! the fewest steps that bring every stage within that half (or the most
+//! there are, leaves of 8 points); each leaf, each range of butterflies and
+//! of the split is an item. On set (b) with blocks 32..1024 that stages the
+//! 1024- and 2048-point transforms (one and two steps); the smaller levels
+//! keep one item per transform. The
 //! block starting at cycle `S` is complete at the `advance` into cycle
 //! `S + B`; the earliest partial answer it makes is for cycle `S + o = S + 2B`,
 //! so its job has the `B` advances up to the one into `S + 2B − 1` (its
@@ -56,9 +79,11 @@
 //! reserved in it); an item still left at its job's deadline, by the
 //! rounding to whole items, is done then. In steady state every level has
 //! one job in its window, so every cycle gets the same budget: a cycle
-//! costs the head and the mean rate, or the head and one largest item (a
-//! transform of `2·B_max` points, which is indivisible here and so bounds
-//! the worst cycle: BENCHMARKS.md). Spreading each level on
+//! costs the head and the mean rate, give or take one item, now at most
+//! about half the rate, where a whole transform of `2·B_max` points used to
+//! be the largest item and so the worst cycle. What is left of the worst
+//! cycle (BENCHMARKS.md) is the estimates' error: the same estimated work
+//! takes longer where it comes from memory. Spreading each level on
 //! its own instead (the first version) let the levels' largest items fall
 //! into one cycle at their common block boundaries.
 //!
@@ -111,6 +136,7 @@
 use std::sync::Arc;
 
 use crate::direct::DirectForm;
+use crate::fft::staged::{Stage, StagedRealFft};
 use crate::fft::{multiply_add, Complex64, RealFft};
 use crate::switch::{PartialAnswers, PendingWork, SwitchError};
 use crate::{EngineSpec, Kernels, Load, PairKernel, Strategy};
@@ -193,6 +219,9 @@ struct LevelKernels {
     /// The block's work in the order it is done, each item with the
     /// estimated cost of all items up to and including it.
     items: Vec<(Item, f64)>,
+    /// The level's transforms in stages, where one would cost more than the
+    /// schedule's largest item ([`LevelKernels::schedule`]); `None`: whole.
+    staged: Option<StagedRealFft>,
 }
 
 /// One indivisible piece of a block's work.
@@ -200,11 +229,25 @@ struct LevelKernels {
 enum Item {
     /// The forward transform of an input's block.
     Forward(usize),
+    /// A stage of the forward transform of an input's block.
+    ForwardStage(usize, Stage),
     /// Bins `bins` of a unit's sum of products.
     Products { unit: usize, bins: std::ops::Range<usize> },
     /// The unit's inverse transform, added into the ring.
     Inverse(usize),
+    /// A stage of the inverse transform of the unit whose products precede it.
+    InverseStage(Stage),
+    /// The unit's staged inverse transform added into the ring.
+    AddOut(usize),
 }
+
+/// Estimated cost of one complex multiply-add of the products, in the unit
+/// where a transform of `n` points costs `n·log₂n + 2n`: timed item by item
+/// in the bench's flight of set (b) (module doc), where the spectra of the
+/// large levels come from memory. The first chunk of a unit, which starts
+/// the streams of its terms' spectra, was timed at 2–3 times the others: it
+/// is costed twice.
+const PRODUCT_COST: f64 = 8.0;
 
 /// Bins multiplied per [`Item::Products`]: small enough that no item costs
 /// much more than a transform.
@@ -216,9 +259,29 @@ impl LevelKernels {
     /// for a level without units). Costs: a transform `n·log₂n` plus the `2n`
     /// values it copies in or adds out, a complex multiply-add 4 (flops,
     /// roughly; the ratio matches the planner's calibration on this machine).
-    fn schedule(&mut self, m: usize, block: usize) {
+    /// A transform dearer than `largest` is cut into stages
+    /// ([`crate::fft::staged`]), as few radix-2 steps as bring every stage
+    /// within `largest` (or the most there are), each stage an item of its
+    /// own cost; the staged inverse's addition into the ring is one more.
+    fn schedule(&mut self, m: usize, block: usize, largest: f64) {
         let n = (2 * block) as f64;
         let fft = n * n.log2() + 2.0 * n;
+        self.staged = None;
+        if fft > largest {
+            let most = StagedRealFft::max_steps(2 * block);
+            for steps in 1..=most {
+                let plan = StagedRealFft::new(2 * block, steps);
+                // The level keeps `block` values of scratch for the leaves.
+                if plan.scratch_len() > block {
+                    break;
+                }
+                let dearest = plan.forward_stages().iter().map(|s| plan.cost(s)).fold(0.0, f64::max);
+                self.staged = Some(plan);
+                if dearest <= largest {
+                    break;
+                }
+            }
+        }
         let mut total = 0.0;
         let mut push = |items: &mut Vec<(Item, f64)>, item, cost: f64| {
             total += cost;
@@ -227,7 +290,15 @@ impl LevelKernels {
         let mut items = Vec::new();
         if !self.units.is_empty() {
             for j in 0..m {
-                push(&mut items, Item::Forward(j), fft);
+                match &self.staged {
+                    None => push(&mut items, Item::Forward(j), fft),
+                    Some(plan) => {
+                        for stage in plan.forward_stages() {
+                            let cost = plan.cost(&stage);
+                            push(&mut items, Item::ForwardStage(j, stage), cost);
+                        }
+                    }
+                }
             }
         }
         for (u, unit) in self.units.iter().enumerate() {
@@ -235,14 +306,24 @@ impl LevelKernels {
             let mut from = 0;
             while from <= block {
                 let to = (from + BINS_PER_ITEM).min(block + 1);
+                let cold = if from == 0 { to - from } else { 0 };
                 push(
                     &mut items,
                     Item::Products { unit: u, bins: from..to },
-                    4.0 * terms * (to - from) as f64,
+                    PRODUCT_COST * terms * (to - from + cold) as f64,
                 );
                 from = to;
             }
-            push(&mut items, Item::Inverse(u), fft);
+            match &self.staged {
+                None => push(&mut items, Item::Inverse(u), fft),
+                Some(plan) => {
+                    for stage in plan.inverse_stages() {
+                        let cost = plan.cost(&stage);
+                        push(&mut items, Item::InverseStage(stage), cost);
+                    }
+                    push(&mut items, Item::AddOut(u), 2.0 * n);
+                }
+            }
         }
         self.items = items;
     }
@@ -301,7 +382,7 @@ impl PartitionedForm {
         };
         let mut head = Kernels::from_valid(&head_spec);
         head.capacity.clone_from(&kernels.capacity);
-        let levels: Vec<Arc<LevelKernels>> = layout
+        let mut levels: Vec<LevelKernels> = layout
             .levels
             .iter()
             .map(|level| {
@@ -313,6 +394,7 @@ impl PartitionedForm {
                     units: Vec::new(),
                     terms: Vec::new(),
                     items: Vec::new(),
+                    staged: None,
                 };
                 for output in 0..kernels.n_outputs() {
                     for segment in 0..level.segments {
@@ -334,10 +416,17 @@ impl PartitionedForm {
                         }
                     }
                 }
-                lk.schedule(kernels.n_inputs, b);
-                Arc::new(lk)
+                lk.schedule(kernels.n_inputs, b, f64::INFINITY);
+                lk
             })
             .collect();
+        // The steady supply per cycle with whole transforms; items within a
+        // share of it (module doc).
+        let supply: f64 = levels.iter().zip(&layout.levels).map(|(k, l)| k.total() / l.block as f64).sum();
+        for (k, l) in levels.iter_mut().zip(&layout.levels) {
+            k.schedule(kernels.n_inputs, l.block, LARGEST_SHARE * supply);
+        }
+        let levels: Vec<Arc<LevelKernels>> = levels.into_iter().map(Arc::new).collect();
         let max_item = levels.iter().flat_map(|k| (0..k.items.len()).map(|i| k.cost(i))).fold(0.0, f64::max);
         PartitionedForm { kernels, head, layout, levels, direct_below, max_item }
     }
@@ -356,7 +445,17 @@ impl PartitionedForm {
     pub fn direct_below(&self) -> usize {
         self.direct_below
     }
+
+    /// Per level, the radix-2 steps its transforms are staged in
+    /// ([`crate::fft::staged`]; `None`: each transform is one item).
+    pub fn transform_steps(&self) -> Vec<Option<usize>> {
+        self.levels.iter().map(|k| k.staged.as_ref().map(StagedRealFft::steps)).collect()
+    }
 }
+
+/// The largest item the schedule cuts the transforms to, as a share of the
+/// supply per cycle (module doc).
+const LARGEST_SHARE: f64 = 0.5;
 
 /// Configurations per block of a level whose inputs wait for the block's
 /// end without a spike (module doc), and job buffers per level (a job per
@@ -385,6 +484,10 @@ struct Job {
     x: Vec<Complex64>,
     /// The sum of products of the unit in progress.
     sum: Vec<Complex64>,
+    /// A staged transform in progress: its `B` complex points, and the
+    /// inverse's `2B` real values.
+    stage: Vec<Complex64>,
+    out: Vec<f64>,
     /// The cycle of position 0 of the block.
     start: u64,
     /// The last cycle (of the rings' heads) by which it must be done.
@@ -404,6 +507,8 @@ impl Job {
             to: 0,
             x: vec![Complex64::new(0.0, 0.0); m * (b + 1)],
             sum: vec![Complex64::new(0.0, 0.0); b + 1],
+            stage: vec![Complex64::new(0.0, 0.0); b],
+            out: vec![0.0; 2 * b],
             start: 0,
             deadline: 0,
             done: 0,
@@ -415,11 +520,13 @@ impl Job {
     /// allocating: every field (the destructuring lists them all, so a new
     /// field must be copied here too).
     fn copy_from(&mut self, other: &Job) {
-        let Job { kernels, work, from, to, x, sum, start, deadline, done, rate } = other;
+        let Job { kernels, work, from, to, x, sum, stage, out, start, deadline, done, rate } = other;
         self.kernels.clone_from(kernels);
         self.work.copy_from_slice(work);
         self.x.copy_from_slice(x);
         self.sum.copy_from_slice(sum);
+        self.stage.copy_from_slice(stage);
+        self.out.copy_from_slice(out);
         (self.from, self.to, self.start, self.deadline, self.done, self.rate) =
             (*from, *to, *start, *deadline, *done, *rate);
     }
@@ -448,6 +555,8 @@ struct LevelState {
     flown: usize,
     /// Transform scratch, `2B`.
     real: Vec<f64>,
+    /// The staged transforms' leaf scratch, `B`.
+    scratch: Vec<Complex64>,
     jobs: Vec<Job>,
 }
 
@@ -465,6 +574,7 @@ impl LevelState {
             owner: vec![SEALED; b],
             flown: 0,
             real: vec![0.0; 2 * b],
+            scratch: vec![Complex64::new(0.0, 0.0); b],
             jobs: (0..slots).map(|_| Job::new(m, b)).collect(),
         }
     }
@@ -472,17 +582,39 @@ impl LevelState {
     /// Runs the next item of job `j` (which has one); `now` is the cycle of the rings' heads.
     fn step(&mut self, j: usize, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
         let b = self.level.block;
-        let Job { kernels, work, from, to, x, sum, start, done, .. } = &mut self.jobs[j];
+        let Job { kernels, work, from, to, x, sum, stage, out, start, done, .. } = &mut self.jobs[j];
         let Some(k) = kernels.as_deref() else { return };
-        match &k.items[*done].0 {
-            &Item::Forward(j) => {
+        // The unit's product, whose first value is for cycle start + o + sB, into its ring.
+        let level = self.level;
+        let mut add = |u: usize, values: &[f64]| {
+            let unit = &k.units[u];
+            let first = *start + (level.offset + unit.segment * b) as u64;
+            debug_assert!(first >= now, "a partitioned block finished late");
+            let ahead = first.saturating_sub(now) as usize;
+            add_ahead(rings.output_mut(unit.output), heads[unit.output], ahead, &values[..2 * b - 1]);
+        };
+        let scratch = &mut self.scratch;
+        match (&k.items[*done].0, &k.staged) {
+            (&Item::Forward(j), _) => {
                 let real = &mut self.real;
                 real[..*from].iter_mut().for_each(|v| *v = 0.0);
                 real[*from..*to].copy_from_slice(&work[j * b + *from..j * b + *to]);
                 real[*to..].iter_mut().for_each(|v| *v = 0.0);
                 self.fft.forward(real, &mut x[j * (b + 1)..(j + 1) * (b + 1)]);
             }
-            Item::Products { unit, bins } => {
+            (Item::ForwardStage(j, s), Some(plan)) => {
+                let input = &work[j * b + *from..j * b + *to];
+                let spectrum = &mut x[j * (b + 1)..(j + 1) * (b + 1)];
+                plan.forward_stage(s, input, *from, stage, spectrum, &mut scratch[..plan.scratch_len()]);
+            }
+            (Item::InverseStage(s), Some(plan)) => {
+                plan.inverse_stage(s, sum, stage, out, &mut scratch[..plan.scratch_len()]);
+            }
+            (&Item::AddOut(u), _) => add(u, out),
+            (Item::ForwardStage(..) | Item::InverseStage(..), None) => {
+                debug_assert!(false, "a staged item without a staged transform");
+            }
+            (Item::Products { unit, bins }, _) => {
                 let sum = &mut sum[bins.clone()];
                 sum.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
                 for &(input, at) in &k.terms[k.units[*unit].terms.clone()] {
@@ -490,14 +622,9 @@ impl LevelState {
                     multiply_add(sum, x, &k.spectra[at + bins.start..at + bins.end]);
                 }
             }
-            &Item::Inverse(u) => {
-                let unit = &k.units[u];
+            (&Item::Inverse(u), _) => {
                 self.fft.inverse(sum, &mut self.real);
-                // The product's first value is for cycle start + o + sB.
-                let first = *start + (self.level.offset + unit.segment * b) as u64;
-                debug_assert!(first >= now, "a partitioned block finished late");
-                let ahead = first.saturating_sub(now) as usize;
-                add_ahead(rings.output_mut(unit.output), heads[unit.output], ahead, &self.real[..2 * b - 1]);
+                add(u, &self.real);
             }
         }
         *done += 1;
