@@ -456,8 +456,12 @@ fn partitioned_cost(
             cut += 1;
         }
     }
-    // The schedule's largest indivisible item: a transform or 64 bins of products.
-    let mut largest_item: f64 = 0.0;
+    // The schedule's largest indivisible item: a transform (or, for a level
+    // whose whole transform exceeds `LARGEST_SHARE` of the supply, one stage
+    // of it: `crate::fft::staged`) or 64 bins of products.
+    let mut largest_chunk: f64 = 0.0;
+    let mut transforms: Vec<f64> = Vec::new();
+    let mut supply = 0.0;
     for level in layout.levels() {
         let b = level.block;
         let (mut units, mut terms) = (0usize, 0usize);
@@ -469,7 +473,7 @@ fn partitioned_cost(
                 if t > 0 {
                     units += 1;
                     terms += t;
-                    largest_item = largest_item.max(model.fft(2 * b)).max((t * 64) as f64 * model.bin_ns);
+                    largest_chunk = largest_chunk.max((t * 64) as f64 * model.bin_ns);
                 }
             }
         }
@@ -477,8 +481,12 @@ fn partitioned_cost(
             continue;
         }
         let fft = model.fft(2 * b);
-        mean += ((k.n_inputs + units) as f64 * fft + (terms * (b + 1)) as f64 * model.bin_ns) / b as f64;
+        transforms.push(fft);
+        supply += ((k.n_inputs + units) as f64 * fft + (terms * (b + 1)) as f64 * model.bin_ns) / b as f64;
     }
+    let stage = crate::partitioned::LARGEST_SHARE * supply;
+    let largest_item = transforms.iter().map(|&t| t.min(stage)).fold(largest_chunk, f64::max);
+    mean += supply;
     (mean, mean + largest_item, cut)
 }
 
