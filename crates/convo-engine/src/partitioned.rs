@@ -455,7 +455,7 @@ impl PartitionedForm {
 
 /// The largest item the schedule cuts the transforms to, as a share of the
 /// supply per cycle (module doc).
-pub(crate) const LARGEST_SHARE: f64 = 0.5;
+const LARGEST_SHARE: f64 = 0.5;
 
 /// Configurations per block of a level whose inputs wait for the block's
 /// end without a spike (module doc), and job buffers per level (a job per

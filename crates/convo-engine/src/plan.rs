@@ -456,12 +456,13 @@ fn partitioned_cost(
             cut += 1;
         }
     }
-    // The schedule's largest indivisible item: a transform (or, for a level
-    // whose whole transform exceeds `LARGEST_SHARE` of the supply, one stage
-    // of it: `crate::fft::staged`) or 64 bins of products.
-    let mut largest_chunk: f64 = 0.0;
-    let mut transforms: Vec<f64> = Vec::new();
-    let mut supply = 0.0;
+    // The worst cycle: the mean plus one largest level's whole transform (or
+    // 64 bins of products). The schedule stages a large transform into
+    // smaller items (`crate::fft::staged`), yet the worst cycles measured stay
+    // about one whole transform above the mean (items run slower than their
+    // estimates where the caches are cold: BENCHMARKS.md, the staged
+    // transform), and this prediction matches them within a few per cent.
+    let mut largest_item: f64 = 0.0;
     for level in layout.levels() {
         let b = level.block;
         let (mut units, mut terms) = (0usize, 0usize);
@@ -473,7 +474,7 @@ fn partitioned_cost(
                 if t > 0 {
                     units += 1;
                     terms += t;
-                    largest_chunk = largest_chunk.max((t * 64) as f64 * model.bin_ns);
+                    largest_item = largest_item.max(model.fft(2 * b)).max((t * 64) as f64 * model.bin_ns);
                 }
             }
         }
@@ -481,12 +482,8 @@ fn partitioned_cost(
             continue;
         }
         let fft = model.fft(2 * b);
-        transforms.push(fft);
-        supply += ((k.n_inputs + units) as f64 * fft + (terms * (b + 1)) as f64 * model.bin_ns) / b as f64;
+        mean += ((k.n_inputs + units) as f64 * fft + (terms * (b + 1)) as f64 * model.bin_ns) / b as f64;
     }
-    let stage = crate::partitioned::LARGEST_SHARE * supply;
-    let largest_item = transforms.iter().map(|&t| t.min(stage)).fold(largest_chunk, f64::max);
-    mean += supply;
     (mean, mean + largest_item, cut)
 }
 
