@@ -33,7 +33,7 @@ pub enum StrategyKind {
     Split { n: usize, head: usize },
 }
 
-/// A strategy with the per-pair choice the planner made ([`crate::plan`]):
+/// A strategy with the per-pair choice the planner made ([`crate::plan`](mod@crate::plan)):
 /// in the partitioned form, pairs of at most `direct_below` taps are flown
 /// whole by the direct form.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -78,7 +78,7 @@
 //!   not switch, and neither the planner nor a flight configuration picks
 //!   it: see its module).
 //!
-//! The [`plan`] module chooses among them (and per pair, which kernels are
+//! The [`plan`](mod@plan) module chooses among them (and per pair, which kernels are
 //! short enough to stay whole in the direct form) from a cost model
 //! calibrated on the machine. [`batch`] convolves a whole record by block
 //! FFT for batch runs; [`measure`] times a set cycle by cycle (`convo bench`).

@@ -12,7 +12,7 @@
 //! an export would have to form every future partial answer from the history
 //! at the boundary, `O(L²)` multiply-adds per output on the cycle thread —
 //! the very cost the paper's partial answers remove. Nothing flies it: the
-//! planner ([`crate::plan`]) considers only the direct and partitioned
+//! planner ([`crate::plan`](mod@crate::plan)) considers only the direct and partitioned
 //! forms, and a flight configuration's `[engine] strategy` offers `direct`,
 //! `partitioned` and `auto`; it is made only by [`crate::Engine::naive`],
 //! for tests and benchmarks.

@@ -194,7 +194,7 @@ impl Layout {
 
     /// Multiply-adds (real, counting a complex one as 4) and transform points
     /// per cycle for `pairs` pairs of `length` taps, `m` inputs and `p`
-    /// outputs: the cost model's counts (see [`crate::plan`]).
+    /// outputs: the cost model's counts (see [`crate::plan`](mod@crate::plan)).
     pub fn work_per_cycle(&self, pairs: usize, m: usize, p: usize) -> (f64, f64) {
         let mut mac = (pairs * self.head) as f64;
         let mut points = 0.0;
@@ -363,7 +363,7 @@ pub struct PartitionedForm {
 impl PartitionedForm {
     /// Cuts `kernels` by `layout` and transforms the segments (allocates).
     /// Pairs of at most `direct_below` taps are held whole in the head (the
-    /// direct form), where that is cheaper ([`crate::plan`]).
+    /// direct form), where that is cheaper ([`crate::plan`](mod@crate::plan)).
     pub fn new(kernels: Kernels, layout: Layout, direct_below: usize) -> PartitionedForm {
         let h = layout.head;
         let whole = |v: &[f64]| v.len() <= direct_below.max(h);
