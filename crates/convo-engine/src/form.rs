@@ -16,9 +16,17 @@
 //! imported, [`crate::EngineState`]) have the same shape for every strategy:
 //! one entry per ring slot of [`Kernels::capacity`].
 
+use std::time::Duration;
+
 use crate::partitioned::{Layout, Partitioned, PartitionedForm};
 use crate::split::{Split, SplitForm};
 use crate::{DirectForm, EngineSpec, Kernels, SpecError, Strategy};
+
+/// The most flying a partitioned form's calibration takes
+/// ([`PartitionedForm::calibrate`]; about 40 ms for set (b), 72 × 7000, in a
+/// release build; a debug build may stop it early, keeping the estimates of
+/// what it did not reach).
+pub const CALIBRATION_BUDGET: Duration = Duration::from_millis(200);
 
 /// Which strategy a form is prepared for, with its parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -73,8 +81,39 @@ impl Form {
         Form::prepare_choice(kernels, Choice { kind, direct_below: 0 })
     }
 
-    /// As [`Form::prepare`], with the planner's per-pair choice.
+    /// As [`Form::prepare`], with the planner's per-pair choice. A
+    /// partitioned form's schedule is calibrated by a flight of it
+    /// ([`PartitionedForm::calibrate`], at most [`CALIBRATION_BUDGET`]).
     pub fn prepare_choice(kernels: Kernels, choice: Choice) -> Form {
+        Form::prepare_all(vec![kernels], choice).remove(0)
+    }
+
+    /// Every configuration of a library prepared for `choice` (kernels of
+    /// [`Kernels::for_configurations`], mutually switchable): a partitioned
+    /// library's schedule is calibrated once, by a flight of its largest
+    /// configuration, and every form costed alike, so the forms' jobs share
+    /// one unit of cost when a switch leaves both in flight.
+    pub fn prepare_all(kernels: Vec<Kernels>, choice: Choice) -> Vec<Form> {
+        let mut forms: Vec<Form> = kernels.into_iter().map(|k| Form::uncalibrated(k, choice)).collect();
+        let largest = forms
+            .iter()
+            .filter_map(|f| match f {
+                Form::Partitioned(p) => Some(p),
+                _ => None,
+            })
+            .max_by_key(|p| p.kernels().total_taps());
+        if let Some(costs) = largest.map(|p| p.calibrate(CALIBRATION_BUDGET)) {
+            for form in &mut forms {
+                if let Form::Partitioned(p) = form {
+                    p.recost(&costs);
+                }
+            }
+        }
+        forms
+    }
+
+    /// The form with the schedule's estimated costs.
+    fn uncalibrated(kernels: Kernels, choice: Choice) -> Form {
         match choice.kind {
             StrategyKind::Direct => Form::Direct(kernels),
             StrategyKind::Partitioned { first_block, max_block } => {
@@ -94,7 +133,7 @@ impl Form {
 
     /// As [`Form::for_configurations`], with the planner's per-pair choice.
     pub fn for_configurations_choice(specs: &[EngineSpec], choice: Choice) -> Result<Vec<Form>, SpecError> {
-        Ok(Kernels::for_configurations(specs)?.into_iter().map(|k| Form::prepare_choice(k, choice)).collect())
+        Ok(Form::prepare_all(Kernels::for_configurations(specs)?, choice))
     }
 
     /// The whole stored-form kernels.

@@ -158,10 +158,10 @@ pub mod tail;
 
 pub use bank::{TailBank, TailStates};
 pub use direct::{DirectForm, Load};
-pub use form::{Choice, Form, StrategyKind};
+pub use form::{Choice, Form, StrategyKind, CALIBRATION_BUDGET};
 pub use kernels::Kernels;
 pub use naive::NaiveHistory;
-pub use partitioned::{Layout, Partitioned, PartitionedForm};
+pub use partitioned::{ItemCosts, Layout, Partitioned, PartitionedForm};
 pub use plan::{plan, plan_for, Candidate, CostModel, Plan, PlanError, Request};
 pub use spec::{EngineSpec, PairKernel, SpecError, MAX_ORDER};
 pub use split::{Split, SplitForm};

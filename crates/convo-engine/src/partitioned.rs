@@ -38,30 +38,38 @@
 //! ## Spreading the work (no spikes)
 //!
 //! A block's work is a *job*: `m` forward transforms, then per (output,
-//! segment) present the products summed over the inputs, in chunks of 64
+//! segment) present the products summed over the inputs, in chunks of
 //! bins, and one inverse transform — a list of items with estimated costs:
 //!
 //! ```text
 //! whole transform of n = 2B points      n·log₂n + 2n          (its copies in or out)
 //! staged: leaf of M complex points      2M·log₂M + 4M          (crate::fft::staged)
 //!         radix-2 butterfly             8,   split bin pair 16
-//!         the inverse added to the ring 2n
-//! product chunk                         8 · terms · bins       (twice that for a unit's first chunk)
+//!         values of the inverse added   2 each
+//! product chunk                         8 · terms · bins
 //! ```
 //!
-//! The transform and stage constants are least times against realfft's whole
-//! transform (`benches/partitioned.rs` prints them); the products' were timed
-//! item by item in the flight of set (b), where the large levels' spectra
-//! come from memory and a unit's first chunk, which starts the streams of
-//! its terms' spectra, took two to three times the others. A level whose
-//! whole transform would cost more than half the supply per cycle (the sum
-//! of all levels' work per cycle with whole transforms) has its transforms
-//! staged ([`crate::fft::staged`]): the real FFT as the half-length complex
-//! one of the packed sequence by `s` radix-2 decimation-in-time steps over
-//! `2^s` rustfft leaves, then the real split (the inverse in reverse), with
-//! the fewest steps that bring every stage within that half (or the most
-//! there are, leaves of 8 points); each leaf, each range of butterflies and
-//! of the split is an item. On set (b) with blocks 32..1024 that stages the
+//! each then multiplied by its kind's factor, which a flight of the form
+//! measures before it flies ([`calibration`]: the same estimate takes
+//! 0.12 ns where the spectra stay in cache and 0.3 ns where they stream
+//! from memory). The transform and stage constants are least times against
+//! realfft's whole transform (`benches/partitioned.rs` prints them). A
+//! unit's spectra are stored bin-major (bin `k` of every term together), so
+//! a chunk of products reads one stream of memory however many terms the
+//! unit has: stored term by term, a unit's first chunk started one stream
+//! per term and cost three to six times its estimate, the worst cycle. A
+//! level whose whole transform would cost more than half the supply per
+//! cycle (the sum of all levels' work per cycle with whole transforms) has
+//! its transforms staged ([`crate::fft::staged`]): the real FFT as the
+//! half-length complex one of the packed sequence by `s` radix-2
+//! decimation-in-time steps over `2^s` rustfft leaves, then the real split
+//! (the inverse in reverse), with the fewest steps that bring every stage
+//! within that half (or the most there are, leaves of 8 points); each leaf,
+//! each range of butterflies and of the split is an item, and the staged
+//! inverse's addition into the ring is cut into ranges of values within
+//! that half too. Products are cut finer, within a quarter of the supply
+//! (at least 8 bins, at most 64), at little cost: a chunk is about as fast
+//! per bin as the whole. On set (b) with blocks 32..1024 that stages the
 //! 1024- and 2048-point transforms (one and two steps); the smaller levels
 //! keep one item per transform. The
 //! block starting at cycle `S` is complete at the `advance` into cycle
@@ -70,22 +78,23 @@
 //! *deadline*). Every job reserves the rate `(its total cost)/(its advances)`
 //! for its whole window, and each `advance` spends the sum of the reserved
 //! rates (plus 5 %) on the items of all levels together, earliest deadline
-//! first, one item at a time, starting an item while the credit left is at
+//! first (the jobs ordered once per cycle: no deadline changes within it),
+//! one item at a time, starting an item while the credit left is at
 //! least half its cost (the balance carries to the next cycle), and never
 //! taking a cycle's work beyond the largest item or twice the supply (an
 //! item that would waits to come first in the next cycle). Earliest
 //! deadline first with a supply equal to the reserved rates meets every
 //! deadline (the work of the jobs inside any window is at most what they
-//! reserved in it); an item still left at its job's deadline, by the
-//! rounding to whole items, is done then. In steady state every level has
-//! one job in its window, so every cycle gets the same budget: a cycle
-//! costs the head and the mean rate, give or take one item, now at most
-//! about half the rate, where a whole transform of `2·B_max` points used to
-//! be the largest item and so the worst cycle. What is left of the worst
-//! cycle (BENCHMARKS.md) is the estimates' error: the same estimated work
-//! takes longer where it comes from memory. Spreading each level on
-//! its own instead (the first version) let the levels' largest items fall
-//! into one cycle at their common block boundaries.
+//! reserved in it), whatever the costs are; an item still left at its
+//! job's deadline, by the rounding to whole items, is done then. In steady
+//! state every level has one job in its window, so every cycle gets the
+//! same budget: a cycle costs the head and the mean rate, give or take one
+//! item of at most half the rate. Sealing a block is O(1) in steady flight
+//! (the buffers change places; each configuration's positions in the
+//! block are kept as a span as they are collected, not searched for).
+//! Spreading each level on its own instead (the first version) let the
+//! levels' largest items fall into one cycle at their common block
+//! boundaries.
 //!
 //! ## Switching without a spike
 //!
@@ -137,9 +146,13 @@ use std::sync::Arc;
 
 use crate::direct::DirectForm;
 use crate::fft::staged::{Stage, StagedRealFft};
-use crate::fft::{multiply_add, Complex64, RealFft};
+use crate::fft::{Complex64, RealFft};
 use crate::switch::{PartialAnswers, PendingWork, SwitchError};
 use crate::{EngineSpec, Kernels, Load, PairKernel, Strategy};
+
+mod calibration;
+pub use calibration::ItemCosts;
+use calibration::{ItemClock, Untimed};
 
 /// One level of a [`Layout`]: segments of `block` taps from tap `offset` on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -211,17 +224,23 @@ impl Layout {
 /// (output, segment) that sums them.
 #[derive(Clone, Debug)]
 struct LevelKernels {
-    /// All spectra, `B + 1` bins each, scaled by `1/(2B)` (the inverse's normalisation).
+    /// All spectra, `B + 1` bins each, scaled by `1/(2B)` (the inverse's
+    /// normalisation); a unit's `T` terms bin-major from its `at`: bin `k`
+    /// of term `t` at `at + k·T + t`, so a chunk of bins reads one stream.
     spectra: Vec<Complex64>,
     units: Vec<Unit>,
-    /// `(input, first bin in spectra)` of every term of every unit.
-    terms: Vec<(usize, usize)>,
+    /// The input of every term of every unit.
+    terms: Vec<usize>,
     /// The block's work in the order it is done, each item with the
     /// estimated cost of all items up to and including it.
     items: Vec<(Item, f64)>,
     /// The level's transforms in stages, where one would cost more than the
     /// schedule's largest item ([`LevelKernels::schedule`]); `None`: whole.
     staged: Option<StagedRealFft>,
+    /// The largest estimated item the transforms were staged for.
+    largest: f64,
+    /// Each kind's cost over its estimate ([`calibration`]; 1 until calibrated).
+    factors: [f64; KINDS],
 }
 
 /// One indivisible piece of a block's work.
@@ -237,21 +256,45 @@ enum Item {
     Inverse(usize),
     /// A stage of the inverse transform of the unit whose products precede it.
     InverseStage(Stage),
-    /// The unit's staged inverse transform added into the ring.
-    AddOut(usize),
+    /// Values `values` of the unit's staged inverse transform added into the ring.
+    AddOut { unit: usize, values: std::ops::Range<usize> },
 }
+
+impl Item {
+    /// The kind of work (an index below [`KINDS`]) whose cost per estimated
+    /// unit the calibration measures: a unit's first chunk of products,
+    /// which starts its terms' streams, apart from the others.
+    fn kind(&self) -> usize {
+        match self {
+            Item::Forward(_) => 0,
+            Item::ForwardStage(..) => 1,
+            Item::Products { bins, .. } if bins.start == 0 => 2,
+            Item::Products { .. } => 3,
+            Item::Inverse(_) => 4,
+            Item::InverseStage(_) => 5,
+            Item::AddOut { .. } => 6,
+        }
+    }
+}
+
+/// Kinds of [`Item`] ([`Item::kind`]).
+const KINDS: usize = 7;
 
 /// Estimated cost of one complex multiply-add of the products, in the unit
 /// where a transform of `n` points costs `n·log₂n + 2n`: timed item by item
 /// in the bench's flight of set (b) (module doc), where the spectra of the
-/// large levels come from memory. The first chunk of a unit, which starts
-/// the streams of its terms' spectra, was timed at 2–3 times the others: it
-/// is costed twice.
+/// large levels come from memory; the calibration ([`calibration`])
+/// corrects it per level and kind.
 const PRODUCT_COST: f64 = 8.0;
 
-/// Bins multiplied per [`Item::Products`]: small enough that no item costs
-/// much more than a transform.
+/// The most bins multiplied per [`Item::Products`]; fewer where a chunk
+/// would cost more than the schedule's largest item (down to
+/// [`MIN_BINS_PER_ITEM`]).
 const BINS_PER_ITEM: usize = 64;
+
+/// The fewest bins per [`Item::Products`] (below it the item's own overhead
+/// would dominate).
+const MIN_BINS_PER_ITEM: usize = 8;
 
 impl LevelKernels {
     /// Orders the work: every forward transform, then unit by unit its
@@ -263,11 +306,15 @@ impl LevelKernels {
     /// ([`crate::fft::staged`]), as few radix-2 steps as bring every stage
     /// within `largest` (or the most there are), each stage an item of its
     /// own cost; the staged inverse's addition into the ring is one more.
+    /// Every item's estimate is then multiplied by its kind's factor
+    /// ([`calibration`]).
     fn schedule(&mut self, m: usize, block: usize, largest: f64) {
         let n = (2 * block) as f64;
         let fft = n * n.log2() + 2.0 * n;
+        self.largest = largest;
         self.staged = None;
-        if fft > largest {
+        let f = self.factors;
+        if fft * f[0] > largest {
             let most = StagedRealFft::max_steps(2 * block);
             for steps in 1..=most {
                 let plan = StagedRealFft::new(2 * block, steps);
@@ -277,14 +324,14 @@ impl LevelKernels {
                 }
                 let dearest = plan.forward_stages().iter().map(|s| plan.cost(s)).fold(0.0, f64::max);
                 self.staged = Some(plan);
-                if dearest <= largest {
+                if dearest * f[1].max(f[5]) <= largest {
                     break;
                 }
             }
         }
         let mut total = 0.0;
-        let mut push = |items: &mut Vec<(Item, f64)>, item, cost: f64| {
-            total += cost;
+        let mut push = |items: &mut Vec<(Item, f64)>, item: Item, cost: f64| {
+            total += cost * f[item.kind()];
             items.push((item, total));
         };
         let mut items = Vec::new();
@@ -303,14 +350,21 @@ impl LevelKernels {
         }
         for (u, unit) in self.units.iter().enumerate() {
             let terms = unit.terms.len() as f64;
+            // As many bins as keep a chunk within its share of the largest item.
+            let bins = |factor: f64| {
+                let most = PRODUCT_SHARE * largest / (PRODUCT_COST * terms * factor);
+                (most as usize).clamp(MIN_BINS_PER_ITEM, BINS_PER_ITEM)
+            };
+            let (first, rest) = (bins(f[2]), bins(f[3]));
             let mut from = 0;
             while from <= block {
-                let to = (from + BINS_PER_ITEM).min(block + 1);
-                let cold = if from == 0 { to - from } else { 0 };
+                let chunk = if from == 0 { first } else { rest };
+                // The last chunk takes the odd bin (`B + 1` bins in all).
+                let to = if from + chunk >= block { block + 1 } else { from + chunk };
                 push(
                     &mut items,
                     Item::Products { unit: u, bins: from..to },
-                    PRODUCT_COST * terms * (to - from + cold) as f64,
+                    PRODUCT_COST * terms * (to - from) as f64,
                 );
                 from = to;
             }
@@ -321,7 +375,18 @@ impl LevelKernels {
                         let cost = plan.cost(&stage);
                         push(&mut items, Item::InverseStage(stage), cost);
                     }
-                    push(&mut items, Item::AddOut(u), 2.0 * n);
+                    // The `2B − 1` values of the answer, in chunks within the largest item.
+                    let chunk = ((largest / (2.0 * f[6])) as usize).max(64).min(2 * block);
+                    let mut from = 0;
+                    while from < 2 * block - 1 {
+                        let to = (from + chunk).min(2 * block - 1);
+                        push(
+                            &mut items,
+                            Item::AddOut { unit: u, values: from..to },
+                            2.0 * (to - from) as f64,
+                        );
+                        from = to;
+                    }
                 }
             }
         }
@@ -344,6 +409,8 @@ struct Unit {
     output: usize,
     segment: usize,
     terms: std::ops::Range<usize>,
+    /// Its spectra's first value in [`LevelKernels::spectra`].
+    at: usize,
 }
 
 /// A configuration prepared for the partitioned strategy (made off the cycle
@@ -395,11 +462,14 @@ impl PartitionedForm {
                     terms: Vec::new(),
                     items: Vec::new(),
                     staged: None,
+                    largest: f64::INFINITY,
+                    factors: [1.0; KINDS],
                 };
                 for output in 0..kernels.n_outputs() {
                     for segment in 0..level.segments {
                         let from = level.offset + segment * b;
                         let start = lk.terms.len();
+                        let mut pieces = Vec::new();
                         for (o, input, v) in kernels.iter() {
                             if o != output || v.len() <= from || whole(v) {
                                 continue;
@@ -408,11 +478,13 @@ impl PartitionedForm {
                             if piece.iter().all(|&x| x == 0.0) {
                                 continue;
                             }
-                            lk.terms.push((input, lk.spectra.len()));
-                            lk.spectra.extend(fft.spectrum_of(piece, scale));
+                            lk.terms.push(input);
+                            pieces.push(fft.spectrum_of(piece, scale));
                         }
-                        if lk.terms.len() > start {
-                            lk.units.push(Unit { output, segment, terms: start..lk.terms.len() });
+                        if !pieces.is_empty() {
+                            let at = lk.spectra.len();
+                            lk.spectra.extend((0..=b).flat_map(|k| pieces.iter().map(move |s| s[k])));
+                            lk.units.push(Unit { output, segment, terms: start..lk.terms.len(), at });
                         }
                     }
                 }
@@ -455,15 +527,19 @@ impl PartitionedForm {
 
 /// The largest item the schedule cuts the transforms to, as a share of the
 /// supply per cycle (module doc).
-const LARGEST_SHARE: f64 = 0.5;
+pub(crate) const LARGEST_SHARE: f64 = 0.5;
+
+/// A chunk of products as a share of the largest item: the chunks are
+/// cut finer than the transforms, as they can be at no cost (module doc).
+const PRODUCT_SHARE: f64 = 0.5;
 
 /// Configurations per block of a level whose inputs wait for the block's
 /// end without a spike (module doc), and job buffers per level (a job per
 /// configuration of the last complete block).
 pub const JOB_SLOTS: usize = 4;
 
-/// The owner mark of a position already sealed (its inputs are in a job).
-const SEALED: u8 = u8::MAX;
+/// The owner mark of a position not yet collected.
+const NO_FORM: u8 = u8::MAX;
 
 /// Supply per cycle over the rates the jobs reserve: the margin that lets
 /// earliest-deadline-first finish before the deadlines despite whole items.
@@ -531,11 +607,25 @@ impl Job {
             (*from, *to, *start, *deadline, *done, *rate);
     }
 
+    /// The kind of the next item ([`Item::kind`]; 0 if none is left).
+    fn next_kind(&self) -> usize {
+        self.kernels.as_ref().and_then(|k| k.items.get(self.done)).map_or(0, |i| i.0.kind())
+    }
+
     /// The cost of the next item, if any is left.
     fn next_cost(&self) -> Option<f64> {
         let k = self.kernels.as_ref()?;
         (self.done < k.items.len()).then(|| k.cost(self.done))
     }
+}
+
+/// The positions `from..to` of a block where one configuration's inputs
+/// lie, `count` of them (the others in between are other configurations').
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct Span {
+    from: usize,
+    to: usize,
+    count: usize,
 }
 
 /// The running state of one level (shaped by its [`Level`] alone).
@@ -548,9 +638,13 @@ struct LevelState {
     /// Inputs in `collect` (its position in the block).
     filled: usize,
     /// The configurations whose inputs the block holds (module doc):
-    /// position `t < filled` belongs to `forms[owner[t]]`, or is [`SEALED`].
+    /// position `t < filled` belongs to `forms[owner[t]]` while it is in
+    /// that entry's span, and is sealed (its input in a job, or forgotten)
+    /// otherwise.
     forms: Vec<Option<Arc<LevelKernels>>>,
     owner: Vec<u8>,
+    /// Per entry of `forms`, the positions it holds not yet sealed.
+    spans: [Span; JOB_SLOTS],
     /// The entry of `forms` flown now.
     flown: usize,
     /// Transform scratch, `2B`.
@@ -571,7 +665,8 @@ impl LevelState {
             collect: vec![0.0; m * b],
             filled: 0,
             forms,
-            owner: vec![SEALED; b],
+            owner: vec![NO_FORM; b],
+            spans: [Span::default(); JOB_SLOTS],
             flown: 0,
             real: vec![0.0; 2 * b],
             scratch: vec![Complex64::new(0.0, 0.0); b],
@@ -586,12 +681,12 @@ impl LevelState {
         let Some(k) = kernels.as_deref() else { return };
         // The unit's product, whose first value is for cycle start + o + sB, into its ring.
         let level = self.level;
-        let mut add = |u: usize, values: &[f64]| {
+        let mut add = |u: usize, values: &[f64], range: std::ops::Range<usize>| {
             let unit = &k.units[u];
-            let first = *start + (level.offset + unit.segment * b) as u64;
+            let first = *start + (level.offset + unit.segment * b + range.start) as u64;
             debug_assert!(first >= now, "a partitioned block finished late");
             let ahead = first.saturating_sub(now) as usize;
-            add_ahead(rings.output_mut(unit.output), heads[unit.output], ahead, &values[..2 * b - 1]);
+            add_ahead(rings.output_mut(unit.output), heads[unit.output], ahead, &values[range]);
         };
         let scratch = &mut self.scratch;
         match (&k.items[*done].0, &k.staged) {
@@ -610,21 +705,20 @@ impl LevelState {
             (Item::InverseStage(s), Some(plan)) => {
                 plan.inverse_stage(s, sum, stage, out, &mut scratch[..plan.scratch_len()]);
             }
-            (&Item::AddOut(u), _) => add(u, out),
+            (Item::AddOut { unit, values }, _) => add(*unit, out, values.clone()),
             (Item::ForwardStage(..) | Item::InverseStage(..), None) => {
                 debug_assert!(false, "a staged item without a staged transform");
             }
             (Item::Products { unit, bins }, _) => {
-                let sum = &mut sum[bins.clone()];
-                sum.iter_mut().for_each(|v| *v = Complex64::new(0.0, 0.0));
-                for &(input, at) in &k.terms[k.units[*unit].terms.clone()] {
-                    let x = &x[input * (b + 1) + bins.start..input * (b + 1) + bins.end];
-                    multiply_add(sum, x, &k.spectra[at + bins.start..at + bins.end]);
-                }
+                let unit = &k.units[*unit];
+                let inputs = &k.terms[unit.terms.clone()];
+                let t = inputs.len();
+                let v = &k.spectra[unit.at + bins.start * t..unit.at + bins.end * t];
+                unit_products(&mut sum[bins.clone()], x, b + 1, bins.start, inputs, v);
             }
             (&Item::Inverse(u), _) => {
                 self.fft.inverse(sum, &mut self.real);
-                add(u, &self.real);
+                add(u, &self.real, 0..2 * b - 1);
             }
         }
         *done += 1;
@@ -656,7 +750,7 @@ impl LevelState {
     /// Seals the positions of the collected block (whose first cycle is
     /// `now − filled`) that belong to `forms[f]` as a job with its spectra,
     /// the other positions zero, its first advance being into cycle
-    /// `first_step`; they are marked sealed.
+    /// `first_step`; the entry's span is emptied.
     fn seal_form(
         &mut self,
         f: usize,
@@ -668,16 +762,15 @@ impl LevelState {
         let filled = self.filled;
         let Some(kernels) = self.forms[f].clone() else { return };
         let own = f as u8;
-        let Some(from) = self.owner[..filled].iter().position(|&o| o == own) else { return };
-        let to = filled - self.owner[..filled].iter().rev().position(|&o| o == own).unwrap_or(0);
-        if kernels.items.is_empty() {
-            self.owner[from..to].iter_mut().filter(|o| **o == own).for_each(|o| *o = SEALED);
+        // Sealed from here on: a later span of the entry starts after `to`.
+        let Span { from, to, count } = std::mem::take(&mut self.spans[f]);
+        if count == 0 || kernels.items.is_empty() {
             return;
         }
         let j = self.take_slot(rings, heads, now);
         let b = self.level.block;
         let job = &mut self.jobs[j];
-        if from == 0 && to == b && self.owner.iter().all(|&o| o == own) {
+        if count == b {
             // The whole block (steady flight): the buffers change places.
             std::mem::swap(&mut self.collect, &mut job.work);
         } else {
@@ -687,7 +780,6 @@ impl LevelState {
                 }
             }
         }
-        self.owner[from..to].iter_mut().filter(|o| **o == own).for_each(|o| *o = SEALED);
         let start = now - filled as u64;
         let deadline = start + self.level.offset as u64 - 1;
         job.kernels = Some(kernels.clone());
@@ -708,7 +800,13 @@ impl LevelState {
         for (j, &x) in f.iter().enumerate() {
             self.collect[j * b + self.filled] = x;
         }
-        self.owner[self.filled] = self.flown as u8;
+        let t = self.filled;
+        self.owner[t] = self.flown as u8;
+        let span = &mut self.spans[self.flown];
+        if span.count == 0 {
+            span.from = t;
+        }
+        (span.to, span.count) = (t + 1, span.count + 1);
         self.filled += 1;
     }
 
@@ -718,6 +816,7 @@ impl LevelState {
     fn end_block(&mut self, now: u64, rings: &mut PartialAnswers, heads: &[usize]) {
         self.seal_all(now, now, rings, heads);
         self.filled = 0;
+        self.spans = [Span::default(); JOB_SLOTS];
         if self.flown != 0 {
             self.forms.swap(0, self.flown);
             self.flown = 0;
@@ -731,8 +830,7 @@ impl LevelState {
     /// starts at the swap, and its entry taken.
     fn fly(&mut self, kernels: &Arc<LevelKernels>, now: u64, rings: &mut PartialAnswers, heads: &[usize]) {
         let same = |k: &Option<Arc<LevelKernels>>| k.as_ref().is_some_and(|k| Arc::ptr_eq(k, kernels));
-        let idle =
-            |l: &LevelState, f: usize| l.forms[f].is_none() || !l.owner[..l.filled].contains(&(f as u8));
+        let idle = |l: &LevelState, f: usize| l.forms[f].is_none() || l.spans[f].count == 0;
         let f = match self.forms.iter().position(same) {
             Some(f) => f,
             None => {
@@ -749,7 +847,7 @@ impl LevelState {
 
     /// Forgets the pending work and the collected inputs.
     fn drop_pending(&mut self) {
-        self.owner.iter_mut().for_each(|o| *o = SEALED);
+        self.spans = [Span::default(); JOB_SLOTS];
         self.jobs.iter_mut().for_each(|j| j.kernels = None);
     }
 
@@ -759,7 +857,7 @@ impl LevelState {
     fn copy_pending(&mut self, other: &LevelState) {
         self.collect.copy_from_slice(&other.collect);
         self.owner.copy_from_slice(&other.owner);
-        (self.filled, self.flown) = (other.filled, other.flown);
+        (self.filled, self.flown, self.spans) = (other.filled, other.flown, other.spans);
         for (dst, src) in self.forms.iter_mut().zip(&other.forms) {
             dst.clone_from(src);
         }
@@ -820,6 +918,28 @@ impl Pending {
     }
 }
 
+/// `sum[q] = Σ_t x[inputs[t]·stride + first + q] · v[q·T + t]`, `T` the
+/// number of terms: a chunk of a unit's sum of products, its spectra
+/// bin-major ([`LevelKernels::spectra`]), the inputs' spectra `stride` apart.
+pub(crate) fn unit_products(
+    sum: &mut [Complex64],
+    x: &[Complex64],
+    stride: usize,
+    first: usize,
+    inputs: &[usize],
+    v: &[Complex64],
+) {
+    for (q, (s, w)) in sum.iter_mut().zip(v.chunks_exact(inputs.len())).enumerate() {
+        let mut acc = Complex64::new(0.0, 0.0);
+        for (&input, w) in inputs.iter().zip(w) {
+            let x = x[input * stride + first + q];
+            acc.re += x.re * w.re - x.im * w.im;
+            acc.im += x.re * w.im + x.im * w.re;
+        }
+        *s = acc;
+    }
+}
+
 /// `ring[(head + ahead + t) mod C] += values[t]` for the `t` with `ahead + t < C`
 /// (beyond the ring the exact values are zero: no kernel is longer than `C`).
 fn add_ahead(ring: &mut [f64], head: usize, ahead: usize, values: &[f64]) {
@@ -851,6 +971,9 @@ pub struct Partitioned {
     credit: f64,
     /// The largest item of the forms flown since the strategy was made.
     max_item: f64,
+    /// `(deadline, level, job buffer)` of the jobs with work left
+    /// ([`Partitioned::schedule`]; room for every job buffer, made once).
+    order: Vec<(u64, usize, usize)>,
 }
 
 impl Partitioned {
@@ -873,7 +996,16 @@ impl Partitioned {
             .map(|(&l, k)| LevelState::new(l, m, k, JOB_SLOTS))
             .collect();
         let max_item = form.max_item;
-        Partitioned { direct: DirectForm::from_kernels(head), form, levels, cycle: 0, credit: 0.0, max_item }
+        let order = Vec::with_capacity(form.layout.levels.len() * JOB_SLOTS);
+        Partitioned {
+            direct: DirectForm::from_kernels(head),
+            form,
+            levels,
+            cycle: 0,
+            credit: 0.0,
+            max_item,
+            order,
+        }
     }
 
     /// Completes all pending block work, each job with its own kernels, and
@@ -918,8 +1050,9 @@ impl Partitioned {
     }
 
     /// Spends this cycle's supply on the items of all levels, earliest
-    /// deadline first, then completes what is due now (module doc).
-    fn schedule(&mut self, now: u64) {
+    /// deadline first, then completes what is due now (module doc); every
+    /// item scheduled runs through `clock` (in flight [`Untimed`]).
+    fn schedule<C: ItemClock>(&mut self, now: u64, clock: &mut C) {
         let (rings, heads) = self.direct.rings_mut();
         let supply: f64 =
             self.levels.iter().flat_map(|s| &s.jobs).filter(|j| j.kernels.is_some()).map(|j| j.rate).sum();
@@ -929,29 +1062,36 @@ impl Partitioned {
         // comes first (otherwise a large item would fall on top of the
         // smaller levels' items of the same cycle).
         let cap = self.max_item.max(2.0 * SUPPLY_MARGIN * supply);
-        let mut work = 0.0;
-        loop {
-            let mut next: Option<(u64, usize, usize, f64)> = None;
-            for (l, s) in self.levels.iter().enumerate() {
-                for (j, job) in s.jobs.iter().enumerate() {
-                    if let Some(cost) = job.next_cost() {
-                        if next.is_none_or(|n| job.deadline < n.0) {
-                            next = Some((job.deadline, l, j, cost));
-                        }
-                    }
+        // The jobs with work left, earliest deadline first (ties: the smaller
+        // level, then the job buffer); no deadline changes within the cycle,
+        // so each is worked on until it has nothing left.
+        self.order.clear();
+        for (l, s) in self.levels.iter().enumerate() {
+            for (j, job) in s.jobs.iter().enumerate() {
+                if job.next_cost().is_some() {
+                    self.order.push((job.deadline, l, j));
                 }
             }
-            let Some((_, l, j, cost)) = next else {
-                // Nothing left: an idle supply is not banked.
-                self.credit = self.credit.min(0.0);
-                break;
-            };
-            if self.credit < 0.5 * cost || (work > 0.0 && work + cost > cap) {
-                break;
+        }
+        self.order.sort_unstable();
+        let mut work = 0.0;
+        let mut idle = true;
+        'jobs: for &(_, l, j) in &self.order {
+            let level = &mut self.levels[l];
+            while let Some(cost) = level.jobs[j].next_cost() {
+                if self.credit < 0.5 * cost || (work > 0.0 && work + cost > cap) {
+                    idle = false;
+                    break 'jobs;
+                }
+                self.credit -= cost;
+                work += cost;
+                let kind = if C::TIMED { level.jobs[j].next_kind() } else { 0 };
+                clock.time(l, kind, cost, now, || level.step(j, rings, heads, now));
             }
-            self.credit -= cost;
-            work += cost;
-            self.levels[l].step(j, rings, heads, now);
+        }
+        if idle {
+            // Nothing left: an idle supply is not banked.
+            self.credit = self.credit.min(0.0);
         }
         for s in &mut self.levels {
             for j in 0..s.jobs.len() {
@@ -964,12 +1104,10 @@ impl Partitioned {
     }
 }
 
-impl Strategy for Partitioned {
-    fn respond(&mut self, f: &[f64], z: &mut [f64]) {
-        self.direct.respond(f, z);
-    }
-
-    fn advance(&mut self) {
+impl Partitioned {
+    /// One `advance` (the [`Strategy`] method) with every scheduled item run
+    /// through `clock`.
+    fn advance_with<C: ItemClock>(&mut self, clock: &mut C) {
         self.direct.fold_advance();
         // The rings' heads are now at the next cycle.
         let now = self.cycle + 1;
@@ -983,9 +1121,19 @@ impl Strategy for Partitioned {
                 s.end_block(now, rings, heads);
             }
         }
-        self.schedule(now);
+        self.schedule(now, clock);
         self.cycle = now;
         self.direct.gather_next();
+    }
+}
+
+impl Strategy for Partitioned {
+    fn respond(&mut self, f: &[f64], z: &mut [f64]) {
+        self.direct.respond(f, z);
+    }
+
+    fn advance(&mut self) {
+        self.advance_with(&mut Untimed);
     }
 
     fn reset(&mut self) {

@@ -16,10 +16,13 @@
 //! with `U_ℓ` the units (output, segment) of level `ℓ` and `T_ℓ` their terms
 //! (pairs reaching the segment), see [`crate::partitioned`]; the engine runs
 //! a modal tail ([`crate::tail`], [`Kernels::tail_multiply_adds`]) beside
-//! whichever strategy flies the FIR heads. The schedule spends the mean
-//! every cycle, so the worst cycle is the mean plus at most one largest item
-//! (a transform of `2·B_max` points, or 64 bins of a unit's products); the
-//! split's is its head, one run of its coarse taps and the seam.
+//! whichever strategy flies the FIR heads. The schedule spends the levels'
+//! mean every cycle, give or take one item, and keeps every item within
+//! half of that mean (transforms staged, products and additions cut, the
+//! costs calibrated by a flight: [`crate::partitioned`]), so the worst
+//! cycle is predicted as the mean plus the smaller of half the levels'
+//! mean and the largest whole transform; the split's is its head, one run
+//! of its coarse taps and the seam.
 //!
 //! ## Calibration: once per process, a few milliseconds
 //!
@@ -29,7 +32,8 @@
 //! direct fold of 12 inputs into an output *with the set's taps as its
 //! working set* (the nearest power of two, 2¹² to 2²³: a set in the core's
 //! caches folds faster per tap than one streamed from memory), `t_bin` a
-//! spectrum multiply-add streaming as many bins of kernel spectra,
+//! spectrum multiply-add streaming as many bins of kernel spectra (by the
+//! partitioned form's own products kernel, units of 12 terms bin-major),
 //! `t_fft(n)` for every size the planner may use (16 to 4096 points, with
 //! [`crate::fft::RealFft`]: the forward transform of a block copied in, the
 //! inverse added out, as a level runs them), `t_tail` from a c172p-shaped
@@ -73,7 +77,7 @@
 use std::sync::OnceLock;
 use std::time::Instant;
 
-use crate::fft::{multiply_add, Complex64, RealFft};
+use crate::fft::{Complex64, RealFft};
 use crate::form::Choice;
 use crate::{Engine, EngineSpec, Kernels, Layout, ModalTail, PairKernel, StrategyKind, TailRow};
 
@@ -182,22 +186,26 @@ fn tail_ns(reps: usize) -> f64 {
 }
 
 /// The cost of one complex multiply-add of spectra with `bins` bins of
-/// kernel spectra streamed (in 1025-bin pieces, as the partitioned form's
-/// units read them), ns.
+/// kernel spectra streamed as the partitioned form's units read them
+/// (units of 12 terms of 1025 bins, bin-major, by its own products
+/// kernel), ns.
 fn bin_ns(bins: usize, reps: usize) -> f64 {
+    const TERMS: usize = 12;
     const PIECE: usize = 1025;
-    let spectra = vec![Complex64::new(0.2, -0.4); bins.max(PIECE)];
-    let (x, mut acc) = (vec![Complex64::new(0.3, 0.1); PIECE], vec![Complex64::new(0.0, 0.0); PIECE]);
+    let unit = TERMS * PIECE;
+    let spectra = vec![Complex64::new(0.2, -0.4); bins.max(unit) / unit * unit];
+    let (x, mut sum) = (vec![Complex64::new(0.3, 0.1); unit], vec![Complex64::new(0.0, 0.0); PIECE]);
+    let inputs: Vec<usize> = (0..TERMS).collect();
     let ns = least_ns(
         || {
-            for piece in spectra.chunks_exact(PIECE) {
-                multiply_add(&mut acc, &x, std::hint::black_box(piece));
+            for v in spectra.chunks_exact(unit) {
+                crate::partitioned::unit_products(&mut sum, &x, PIECE, 0, &inputs, std::hint::black_box(v));
             }
         },
         reps,
     );
-    std::hint::black_box(&acc);
-    ns / (spectra.len() / PIECE * PIECE) as f64
+    std::hint::black_box(&sum);
+    ns / spectra.len() as f64
 }
 
 /// One transform of `n` points as a partitioned level runs it, ns: the
@@ -456,13 +464,13 @@ fn partitioned_cost(
             cut += 1;
         }
     }
-    // The worst cycle: the mean plus one largest level's whole transform (or
-    // 64 bins of products). The schedule stages a large transform into
-    // smaller items (`crate::fft::staged`), yet the worst cycles measured stay
-    // about one whole transform above the mean (items run slower than their
-    // estimates where the caches are cold: BENCHMARKS.md, the staged
-    // transform), and this prediction matches them within a few per cent.
-    let mut largest_item: f64 = 0.0;
+    // The worst cycle: the mean plus one largest item. A cycle spends the
+    // levels' mean work give or take one item, and the schedule keeps every
+    // item within a share of that work (`crate::partitioned`: transforms
+    // staged, products cut into chunks, the costs calibrated by a flight),
+    // unless one level's whole transform is smaller still.
+    let mut largest_whole: f64 = 0.0;
+    let mut deferred = 0.0;
     for level in layout.levels() {
         let b = level.block;
         let (mut units, mut terms) = (0usize, 0usize);
@@ -474,7 +482,6 @@ fn partitioned_cost(
                 if t > 0 {
                     units += 1;
                     terms += t;
-                    largest_item = largest_item.max(model.fft(2 * b)).max((t * 64) as f64 * model.bin_ns);
                 }
             }
         }
@@ -482,9 +489,11 @@ fn partitioned_cost(
             continue;
         }
         let fft = model.fft(2 * b);
-        mean += ((k.n_inputs + units) as f64 * fft + (terms * (b + 1)) as f64 * model.bin_ns) / b as f64;
+        largest_whole = largest_whole.max(fft);
+        deferred += ((k.n_inputs + units) as f64 * fft + (terms * (b + 1)) as f64 * model.bin_ns) / b as f64;
     }
-    (mean, mean + largest_item, cut)
+    let largest_item = largest_whole.min(crate::partitioned::LARGEST_SHARE * deferred);
+    (mean + deferred, mean + deferred + largest_item, cut)
 }
 
 /// `Σ_j Σ_k |v_ij[k]|` of every output: what the bounds are relative to.

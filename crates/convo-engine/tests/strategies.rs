@@ -20,6 +20,27 @@ fn kinds() -> Vec<StrategyKind> {
     vec![StrategyKind::Direct, p(1, 1), p(1, 4), p(2, 8), p(4, 4), StrategyKind::PARTITIONED]
 }
 
+/// Flies the first of `forms` (of `a` and `b`) over `x[..s]`, switches
+/// `continue` to the second and flies the rest: what it flew, the sum
+/// written out with `a`'s kernels for the inputs before `s` and `b`'s
+/// after, and the form given back.
+fn fly_continue(
+    mut forms: Vec<Form>,
+    a: &EngineSpec,
+    b: &EngineSpec,
+    x: &[Vec<f64>],
+    s: usize,
+) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Form) {
+    let mut new = forms.pop().unwrap();
+    let mut engine = Engine::from_form(forms.pop().unwrap());
+    let mut got = fly(&mut engine, &x[..s]);
+    engine.switch_form(&mut new).unwrap();
+    got.extend(fly(&mut engine, &x[s..]));
+    let orders = engine.output_order().to_vec();
+    let want = reference_switched(&a.raised_to(&orders).unwrap(), &b.raised_to(&orders).unwrap(), s, x);
+    (got, want, new)
+}
+
 fn arb_case(max_len: usize, max_order: u8) -> impl Strategy<Value = (EngineSpec, Vec<Vec<f64>>)> {
     arb_spec(max_len, max_order).prop_flat_map(|spec| {
         let m = spec.n_inputs;
@@ -54,17 +75,33 @@ proptest! {
         prop_assert!(rel_err(&got, &want) < TOL, "{plan:?}: error {}", rel_err(&got, &want));
     }
 
+    /// The schedule's item costs decide only when each item runs: forms
+    /// whose costs are stated far apart (so their products are cut into
+    /// other chunks, their transforms staged otherwise, and the supply mixes
+    /// both forms' units across a `continue` switch) fly the convolution sum.
+    #[test]
+    fn any_item_costs_fly_the_convolution_sum(
+        (a, b, x, s, _) in arb_pair((50, 70), 2, 20..140, 100),
+        fa in proptest::array::uniform7(0.01f64..50.0),
+        fb in proptest::array::uniform7(0.01f64..50.0),
+    ) {
+        // Blocks up to 16: 17 bins, cut into chunks of 8 where products are dear.
+        let kind = StrategyKind::Partitioned { first_block: 2, max_block: 16 };
+        let mut forms = Form::for_configurations(&[a.clone(), b.clone()], kind).unwrap();
+        for (form, f) in forms.iter_mut().zip([fa, fb]) {
+            let Form::Partitioned(p) = form else { unreachable!("a partitioned form") };
+            let levels = p.layout().levels().iter().map(|l| (l.block, f)).collect();
+            p.recost(&convo_engine::ItemCosts::from_factors(levels));
+        }
+        let (got, want, _) = fly_continue(forms, &a, &b, &x, s);
+        prop_assert!(rel_err(&got, &want) < TOL, "factors {fa:?} / {fb:?}: error {}", rel_err(&got, &want));
+    }
+
     #[test]
     fn continue_for_every_strategy((a, b, x, s, _) in arb_pair((50, 70), 2, 20..140, 100)) {
         for kind in kinds() {
-            let mut forms = Form::for_configurations(&[a.clone(), b.clone()], kind).unwrap();
-            let mut new = forms.pop().unwrap();
-            let mut engine = Engine::from_form(forms.pop().unwrap());
-            let mut got = fly(&mut engine, &x[..s]);
-            engine.switch_form(&mut new).unwrap();
-            got.extend(fly(&mut engine, &x[s..]));
-            let orders = engine.output_order().to_vec();
-            let want = reference_switched(&a.raised_to(&orders).unwrap(), &b.raised_to(&orders).unwrap(), s, &x);
+            let forms = Form::for_configurations(&[a.clone(), b.clone()], kind).unwrap();
+            let (got, want, new) = fly_continue(forms, &a, &b, &x, s);
             prop_assert!(rel_err(&got, &want) < TOL, "{kind:?}: error {}", rel_err(&got, &want));
             // The old form came back: it flies `a` again.
             prop_assert_eq!(new.kernels(), &convo_engine::Kernels::for_configurations(&[a.clone(), b.clone()]).unwrap()[0]);

@@ -165,7 +165,7 @@ impl Library {
             let largest = kernels.iter().max_by_key(|k| k.total_taps()).expect("at least one configuration");
             convo_engine::plan(largest, &CostModel::calibrate(largest.total_taps())).choice
         });
-        let forms = kernels.into_iter().map(|k| Form::prepare_choice(k, choice)).collect();
+        let forms = Form::prepare_all(kernels, choice);
         // The taps are held once, in the prepared forms.
         let sets = configs.into_iter().map(|(_, s)| SignatureSet { signatures: Vec::new(), ..s }).collect();
         Ok(Library { keys, sets, forms })
