@@ -552,11 +552,12 @@ struct Job {
     /// the deadline even when every item is done (the job's reserved rate
     /// counts in the supply for its whole window).
     kernels: Option<Arc<LevelKernels>>,
-    /// The block's inputs, `B` per input; positions `from..to` are its own.
+    /// The block's inputs, `B` per input (rows as the level's `collect`);
+    /// positions `from..to` are its own.
     work: Vec<f64>,
     from: usize,
     to: usize,
-    /// The inputs' spectra, `B + 1` per input.
+    /// The inputs' spectra, `B + 1` per input (rows of the level's `rows.1`).
     x: Vec<Complex64>,
     /// The sum of products of the unit in progress.
     sum: Vec<Complex64>,
@@ -578,10 +579,10 @@ impl Job {
     fn new(m: usize, b: usize) -> Job {
         Job {
             kernels: None,
-            work: vec![0.0; m * b],
+            work: vec![0.0; m * rows(b, m).0],
             from: 0,
             to: 0,
-            x: vec![Complex64::new(0.0, 0.0); m * (b + 1)],
+            x: vec![Complex64::new(0.0, 0.0); m * rows(b, m).1],
             sum: vec![Complex64::new(0.0, 0.0); b + 1],
             stage: vec![Complex64::new(0.0, 0.0); b],
             out: vec![0.0; 2 * b],
@@ -633,7 +634,9 @@ struct Span {
 struct LevelState {
     level: Level,
     fft: RealFft,
-    /// The block being collected, `B` per input.
+    /// The strides of the rows of inputs and of their spectra ([`rows`]).
+    rows: (usize, usize),
+    /// The block being collected, `B` per input, a row of `rows.0` each.
     collect: Vec<f64>,
     /// Inputs in `collect` (its position in the block).
     filled: usize,
@@ -662,7 +665,8 @@ impl LevelState {
         LevelState {
             level,
             fft: RealFft::new(2 * b),
-            collect: vec![0.0; m * b],
+            rows: rows(b, m),
+            collect: vec![0.0; m * rows(b, m).0],
             filled: 0,
             forms,
             owner: vec![NO_FORM; b],
@@ -677,6 +681,7 @@ impl LevelState {
     /// Runs the next item of job `j` (which has one); `now` is the cycle of the rings' heads.
     fn step(&mut self, j: usize, rings: &mut PartialAnswers, heads: &[usize], now: u64) {
         let b = self.level.block;
+        let (row, spectrum_row) = self.rows;
         let Job { kernels, work, from, to, x, sum, stage, out, start, done, .. } = &mut self.jobs[j];
         let Some(k) = kernels.as_deref() else { return };
         // The unit's product, whose first value is for cycle start + o + sB, into its ring.
@@ -693,13 +698,13 @@ impl LevelState {
             (&Item::Forward(j), _) => {
                 let real = &mut self.real;
                 real[..*from].iter_mut().for_each(|v| *v = 0.0);
-                real[*from..*to].copy_from_slice(&work[j * b + *from..j * b + *to]);
+                real[*from..*to].copy_from_slice(&work[j * row + *from..j * row + *to]);
                 real[*to..].iter_mut().for_each(|v| *v = 0.0);
-                self.fft.forward(real, &mut x[j * (b + 1)..(j + 1) * (b + 1)]);
+                self.fft.forward(real, &mut x[j * spectrum_row..j * spectrum_row + b + 1]);
             }
             (Item::ForwardStage(j, s), Some(plan)) => {
-                let input = &work[j * b + *from..j * b + *to];
-                let spectrum = &mut x[j * (b + 1)..(j + 1) * (b + 1)];
+                let input = &work[j * row + *from..j * row + *to];
+                let spectrum = &mut x[j * spectrum_row..j * spectrum_row + b + 1];
                 plan.forward_stage(s, input, *from, stage, spectrum, &mut scratch[..plan.scratch_len()]);
             }
             (Item::InverseStage(s), Some(plan)) => {
@@ -714,7 +719,7 @@ impl LevelState {
                 let inputs = &k.terms[unit.terms.clone()];
                 let t = inputs.len();
                 let v = &k.spectra[unit.at + bins.start * t..unit.at + bins.end * t];
-                unit_products(&mut sum[bins.clone()], x, b + 1, bins.start, inputs, v);
+                unit_products(&mut sum[bins.clone()], x, spectrum_row, bins.start, inputs, v);
             }
             (&Item::Inverse(u), _) => {
                 self.fft.inverse(sum, &mut self.real);
@@ -774,7 +779,8 @@ impl LevelState {
             // The whole block (steady flight): the buffers change places.
             std::mem::swap(&mut self.collect, &mut job.work);
         } else {
-            for (dst, src) in job.work.chunks_exact_mut(b).zip(self.collect.chunks_exact(b)) {
+            let row = self.rows.0;
+            for (dst, src) in job.work.chunks_exact_mut(row).zip(self.collect.chunks_exact(row)) {
                 for t in from..to {
                     dst[t] = if self.owner[t] == own { src[t] } else { 0.0 };
                 }
@@ -796,9 +802,9 @@ impl LevelState {
 
     /// Records this cycle's inputs `f` in the block, for the flown form.
     fn collect(&mut self, f: &[f64]) {
-        let b = self.level.block;
+        let row = self.rows.0;
         for (j, &x) in f.iter().enumerate() {
-            self.collect[j * b + self.filled] = x;
+            self.collect[j * row + self.filled] = x;
         }
         let t = self.filled;
         self.owner[t] = self.flown as u8;
@@ -916,6 +922,19 @@ impl Pending {
             self.active = false;
         }
     }
+}
+
+/// The strides `(inputs, spectra)` of a level's rows: the `m` inputs' `B`
+/// values of a block (`collect`, a job's `work`) and their spectra's
+/// `B + 1` bins (`x`). A row of a page or more is padded so that the rows
+/// cross page boundaries at different positions: with rows whole pages
+/// apart, every input's row crossed into a new page in the same cycle
+/// (and the products read every input's spectrum across one in the same
+/// chunk), each a TLB miss, together several µs in one cycle.
+fn rows(b: usize, m: usize) -> (usize, usize) {
+    const PAGE: usize = 4096;
+    let pad = |len: usize, size: usize| if len * size >= PAGE { (PAGE / m.max(1)).div_ceil(size) } else { 0 };
+    (b + pad(b, 8), b + 1 + pad(b + 1, 16))
 }
 
 /// `sum[q] = Σ_t x[inputs[t]·stride + first + q] · v[q·T + t]`, `T` the

@@ -14,7 +14,9 @@
 //! ```
 //!
 //! with `U_ℓ` the units (output, segment) of level `ℓ` and `T_ℓ` their terms
-//! (pairs reaching the segment), see [`crate::partitioned`]; the engine runs
+//! (pairs reaching the segment), see [`crate::partitioned`], and `t_fft`
+//! taken 1.35 times for a level whose transforms the schedule stages (one
+//! costing more than half the levels' work per cycle); the engine runs
 //! a modal tail ([`crate::tail`], [`Kernels::tail_multiply_adds`]) beside
 //! whichever strategy flies the FIR heads. The schedule spends the levels'
 //! mean every cycle, give or take one item, and keeps every item within
@@ -52,7 +54,8 @@
 //! the direct form, where the FFT's fixed costs would not pay) among the
 //! set's kernel lengths ([`cost`] costs any one choice); the cheapest
 //! predicted mean wins, among those whose predicted worst cycle is within
-//! twice their mean.
+//! twice their mean, except that means within 5 % of the cheapest are a
+//! tie (the model's accuracy) won by the smaller largest block.
 //!
 //! ## Accuracy, and a forced strategy
 //!
@@ -445,6 +448,10 @@ fn longest(kernels: &Kernels) -> usize {
     kernels.capacity.iter().copied().max().unwrap_or(1)
 }
 
+/// A staged transform's time over the whole one's (one or two radix-2
+/// steps at 1024 to 4096 points: 1.24–1.42 in `benches/partitioned.rs`).
+const STAGED_COST: f64 = 1.35;
+
 /// Predicted `(mean, worst)` ns of `layout` with pairs up to `direct_below`
 /// whole, without the modal tail, and the pairs cut.
 fn partitioned_cost(
@@ -470,7 +477,8 @@ fn partitioned_cost(
     // staged, products cut into chunks, the costs calibrated by a flight),
     // unless one level's whole transform is smaller still.
     let mut largest_whole: f64 = 0.0;
-    let mut deferred = 0.0;
+    // Per level: transforms per block (inputs and units) and the products' ns per block.
+    let mut levels = Vec::new();
     for level in layout.levels() {
         let b = level.block;
         let (mut units, mut terms) = (0usize, 0usize);
@@ -490,8 +498,19 @@ fn partitioned_cost(
         }
         let fft = model.fft(2 * b);
         largest_whole = largest_whole.max(fft);
-        deferred += ((k.n_inputs + units) as f64 * fft + (terms * (b + 1)) as f64 * model.bin_ns) / b as f64;
+        levels.push((b as f64, fft, (k.n_inputs + units) as f64, (terms * (b + 1)) as f64 * model.bin_ns));
     }
+    let whole: f64 = levels.iter().map(|&(b, fft, n, products)| (n * fft + products) / b).sum();
+    // A level whose whole transform exceeds the largest item is staged,
+    // which costs more (STAGED_COST).
+    let share = crate::partitioned::LARGEST_SHARE * whole;
+    let deferred: f64 = levels
+        .iter()
+        .map(|&(b, fft, n, products)| {
+            let fft = if fft > share { STAGED_COST * fft } else { fft };
+            (n * fft + products) / b
+        })
+        .sum();
     let largest_item = largest_whole.min(crate::partitioned::LARGEST_SHARE * deferred);
     (mean + deferred, mean + deferred + largest_item, cut)
 }
@@ -565,20 +584,41 @@ pub fn plan(kernels: &Kernels, model: &CostModel) -> Plan {
 
 /// Of the candidates that cut a pair: the cheapest by (spiky, mean) among
 /// those `within` the tolerance, and the tightest bound among the others.
+/// Among them, predicted means within this ratio of the cheapest are a tie
+/// for the model (its measured ÷ predicted spread on one set, BENCHMARKS.md),
+/// won by the smaller largest block: smaller items and less pending work
+/// (on set (b) blocks to 2048 were predicted 3 % cheaper than to 1024 and
+/// measured 3 % dearer, with a worst cycle 1.3 times as long).
+const TIE: f64 = 1.05;
+
 fn cheapest(
     candidates: impl Iterator<Item = Candidate>,
     within: impl Fn(&Candidate) -> bool,
 ) -> (Option<Candidate>, Option<Candidate>) {
-    let (mut best, mut tightest): (Option<Candidate>, Option<Candidate>) = (None, None);
+    let mut tightest: Option<Candidate> = None;
+    let mut eligible = Vec::new();
     for c in candidates.filter(|c| c.cut_pairs > 0) {
         if within(&c) {
-            if best.as_ref().is_none_or(|b| (c.spiky(), c.mean_ns) < (b.spiky(), b.mean_ns)) {
-                best = Some(c);
-            }
+            eligible.push(c);
         } else if tightest.as_ref().is_none_or(|t| c.bound() < t.bound()) {
             tightest = Some(c);
         }
     }
+    let Some(least) = eligible
+        .iter()
+        .map(|c| (c.spiky(), c.mean_ns))
+        .min_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal))
+    else {
+        return (None, tightest);
+    };
+    let largest_block =
+        |c: &Candidate| c.layout.as_ref().and_then(|l| l.levels().last()).map_or(0, |l| l.block);
+    let best =
+        eligible.into_iter().filter(|c| c.spiky() == least.0 && c.mean_ns <= TIE * least.1).min_by(|a, b| {
+            (largest_block(a), a.mean_ns)
+                .partial_cmp(&(largest_block(b), b.mean_ns))
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
     (best, tightest)
 }
 

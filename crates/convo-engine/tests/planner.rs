@@ -166,3 +166,33 @@ fn a_forced_strategy_is_used_whatever_its_figures() {
         }
     }
 }
+
+/// Among the partitioned layouts, predicted means within 5 % of the
+/// cheapest are a tie the smaller largest block wins: recomputed here over
+/// every layout and threshold the planner weighs, with the costs given.
+#[test]
+fn a_tie_in_mean_goes_to_the_smaller_largest_block() {
+    let k = kernels(6000);
+    let model = CostModel::flat(1.0, 0.01, vec![(16, 1.0), (4096, 300.0)]);
+    let plan = plan_for(&k, &model, &Request::default()).unwrap();
+    let mut candidates = Vec::new();
+    for first_block in [8, 16, 32, 64, 128] {
+        for max_block in [64, 128, 256, 512, 1024, 2048].into_iter().filter(|&m| m >= first_block) {
+            for direct_below in [0, 6000] {
+                let kind = StrategyKind::Partitioned { first_block, max_block };
+                let c = cost(&k, Choice { kind, direct_below }, &model, 0.0);
+                if c.cut_pairs > 0 && c.worst_ns <= 2.0 * c.mean_ns {
+                    candidates.push((max_block, c.mean_ns));
+                }
+            }
+        }
+    }
+    let least = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+    let tied: Vec<_> = candidates.iter().filter(|c| c.1 <= 1.05 * least).collect();
+    let smallest = tied.iter().map(|c| c.0).min().unwrap();
+    // The test is only worth its name if the tie decides something here.
+    assert!(tied.iter().any(|c| c.0 != smallest), "no tie to break: {tied:?}");
+    let StrategyKind::Partitioned { max_block, .. } = plan.choice.kind else { panic!("{plan:?}") };
+    assert_eq!(max_block, smallest, "{plan:?} among {tied:?}");
+    assert!(plan.mean_ns <= 1.05 * least, "{plan:?}");
+}
