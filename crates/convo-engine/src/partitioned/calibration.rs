@@ -24,7 +24,11 @@
 //! two windows of the largest level after every level has reached its
 //! steady state (cycles `2·B_max … 4·B_max`), times every item the schedule
 //! runs, and takes per level and kind the median `r̂_ℓk` of time over
-//! estimate. The factors are
+//! estimate — of two such flights, the lesser median (another process on
+//! the machine only ever adds time, and a kind's items run in one stretch
+//! of its level's window, where a burst of such time would move its whole
+//! median; a bad calibration on a loaded machine once left a cycle at 2.4
+//! times the mean). The factors are
 //!
 //! ```text
 //! f_ℓk = r̂_ℓk / r̄,     r̄ = Σ_i c_i·r̂_{ℓ(i)k(i)} / Σ_i c_i     (over the items timed)
@@ -178,8 +182,13 @@ impl ItemCosts {
 }
 
 /// The most a factor may differ from 1 either way: a timer's zero or an
-/// interruption cannot make an item free or unschedulable.
-pub const FACTOR_RANGE: f64 = 20.0;
+/// interruption cannot make an item free or unschedulable (the factors
+/// measured on set (b) lie within 0.4–1.8).
+pub const FACTOR_RANGE: f64 = 8.0;
+
+/// Flights of a calibration: per level and kind, the one whose median is
+/// the least counts (module doc).
+const FLIGHTS: usize = 2;
 
 /// `f` within `[1/FACTOR_RANGE, FACTOR_RANGE]` (1 if not finite).
 fn bounded(f: f64) -> f64 {
@@ -199,16 +208,40 @@ impl PartitionedForm {
     pub fn calibrate(&self, budget: Duration) -> ItemCosts {
         let blocks: Vec<usize> = self.layout.levels.iter().map(|l| l.block).collect();
         let Some(&b_max) = blocks.last() else { return ItemCosts::estimated(self) };
+        let flights: Vec<Vec<Samples>> = (0..FLIGHTS)
+            .map(|_| self.timed_flight(4 * b_max, 2 * b_max as u64, budget / FLIGHTS as u32))
+            .collect();
+        // Per level and kind, the flight whose median is the least (another
+        // process only ever adds time).
+        let median = |v: &[(f64, f64)]| {
+            let mut r: Vec<f64> = v.iter().filter(|s| s.0 > 0.0).map(|s| s.1 / s.0).collect();
+            r.sort_by(f64::total_cmp);
+            r.get(r.len() / 2).copied().unwrap_or(f64::INFINITY)
+        };
+        let samples: Vec<Samples> = (0..blocks.len())
+            .map(|l| {
+                std::array::from_fn(|k| {
+                    let best = flights.iter().min_by(|a, b| median(&a[l][k]).total_cmp(&median(&b[l][k])));
+                    best.map(|f| f[l][k].clone()).unwrap_or_default()
+                })
+            })
+            .collect();
+        ItemCosts::of(&blocks, &samples)
+    }
+
+    /// The samples of one flight of a copy of this form over `cycles`
+    /// cycles, items timed from cycle `from` on, stopped after `budget`.
+    fn timed_flight(&self, cycles: usize, from: u64, budget: Duration) -> Vec<Samples> {
         let mut strategy = Partitioned::new(Box::new(self.clone()));
         let mut clock = Timed {
-            from: 2 * b_max as u64,
+            from,
             factors: self.levels.iter().map(|k| k.factors).collect(),
-            samples: blocks.iter().map(|_| Default::default()).collect(),
+            samples: self.levels.iter().map(|_| Default::default()).collect(),
         };
         let (m, p) = (self.kernels.n_inputs, self.kernels.n_outputs());
         let (mut f, mut z) = (vec![0.0; m], vec![0.0; p]);
         let start = Instant::now();
-        for n in 0..4 * b_max {
+        for n in 0..cycles {
             f.iter_mut().enumerate().for_each(|(j, v)| *v = crate::measure::input(j, n));
             strategy.respond(&f, &mut z);
             strategy.advance_with(&mut clock);
@@ -217,7 +250,7 @@ impl PartitionedForm {
             }
         }
         std::hint::black_box(&z);
-        ItemCosts::of(&blocks, &clock.samples)
+        clock.samples
     }
 
     /// Makes every item's cost its estimate times its kind's factor in
