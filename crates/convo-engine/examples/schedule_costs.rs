@@ -35,7 +35,7 @@ fn main() {
         took.as_secs_f64() * 1e3,
         costs.ns_per_unit()
     );
-    println!("ns per estimated unit (factor × mean):");
+    println!("ns per estimated unit (factor × mean; a kind a level has none of shows the level's median):");
     println!("  block {}", KINDS.map(|k| format!("{k:>10}")).join(""));
     for (block, factors) in costs.factors() {
         let ns = factors.map(|f| format!("{:>10.3}", f * costs.ns_per_unit()));

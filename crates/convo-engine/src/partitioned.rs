@@ -49,10 +49,10 @@
 //! product chunk                         8 · terms · bins
 //! ```
 //!
-//! each then multiplied by its kind's factor, which a flight of the form
-//! measures before it flies ([`calibration`]: the same estimate takes
-//! 0.12 ns where the spectra stay in cache and 0.3 ns where they stream
-//! from memory). The transform and stage constants are least times against
+//! each then multiplied by its kind's factor, which two flights of the form
+//! measure before it flies ([`PartitionedForm::calibrate`]: the same
+//! estimate took 0.12 ns where the spectra stay in cache and 0.3–0.5 ns
+//! where they stream from memory). The transform and stage constants are least times against
 //! realfft's whole transform (`benches/partitioned.rs` prints them). A
 //! unit's spectra are stored bin-major (bin `k` of every term together), so
 //! a chunk of products reads one stream of memory however many terms the

@@ -12,12 +12,15 @@
 //! its kind `k` ([`super::Item::kind`]: whole or staged transform, a unit's
 //! first chunk of products or another, the ring addition) at its level `ℓ`.
 //! One estimate cannot make `r` one number: on set (b) (72 × 7000 at
-//! 1 kHz, blocks 32..1024) the products of the small levels, whose spectra
-//! stay in cache, take 0.12 ns per unit, the transforms 0.30, the products
-//! of the 512- and 1024-point blocks, whose spectra stream from memory,
-//! 0.39–0.50 (`examples/schedule_costs.rs`). A cycle whose items are mostly
-//! the large levels' products ran at 1.5–1.8 times its share of the time:
-//! that was the worst cycle, 2.3–2.6 times the mean.
+//! 1 kHz, blocks 32..1024), with the spectra stored term by term, the
+//! products of the small levels, whose spectra stay in cache, took 0.12 ns
+//! per unit, the transforms 0.30, the products of the 512- and 1024-point
+//! blocks, whose spectra stream from memory, 0.39–0.50, and a cycle whose
+//! items were mostly the large levels' products ran at 1.5–1.8 times its
+//! share of the time: the worst cycle, 2.3–2.6 times the mean. Stored
+//! bin-major the spread is smaller (0.28–0.47 ns: `cargo run --release -p
+//! convo-engine --example schedule_costs` prints this machine's), yet it
+//! is what the calibration corrects.
 //!
 //! [`PartitionedForm::calibrate`] flies a copy of the form off the cycle
 //! thread, with the deterministic input of [`crate::measure::input`], for
