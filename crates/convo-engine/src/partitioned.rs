@@ -263,7 +263,7 @@ enum Item {
 impl Item {
     /// The kind of work (an index below [`KINDS`]) whose cost per estimated
     /// unit the calibration measures: a unit's first chunk of products,
-    /// which starts its terms' streams, apart from the others.
+    /// which starts the stream of the unit's spectra, apart from the others.
     fn kind(&self) -> usize {
         match self {
             Item::Forward(_) => 0,
@@ -305,8 +305,8 @@ impl LevelKernels {
     /// A transform dearer than `largest` is cut into stages
     /// ([`crate::fft::staged`]), as few radix-2 steps as bring every stage
     /// within `largest` (or the most there are), each stage an item of its
-    /// own cost; the staged inverse's addition into the ring is one more.
-    /// Every item's estimate is then multiplied by its kind's factor
+    /// own cost; the staged inverse's addition into the ring follows in
+    /// ranges of values within `largest`. Every item's estimate is then multiplied by its kind's factor
     /// ([`calibration`]).
     fn schedule(&mut self, m: usize, block: usize, largest: f64) {
         let n = (2 * block) as f64;
@@ -530,7 +530,7 @@ impl PartitionedForm {
 pub(crate) const LARGEST_SHARE: f64 = 0.5;
 
 /// A chunk of products as a share of the largest item: the chunks are
-/// cut finer than the transforms, as they can be at no cost (module doc).
+/// cut finer than the transforms, as they can be at little cost (module doc).
 const PRODUCT_SHARE: f64 = 0.5;
 
 /// Configurations per block of a level whose inputs wait for the block's
