@@ -499,7 +499,7 @@ impl PartitionedForm {
             k.schedule(kernels.n_inputs, l.block, LARGEST_SHARE * supply);
         }
         let levels: Vec<Arc<LevelKernels>> = levels.into_iter().map(Arc::new).collect();
-        let max_item = levels.iter().flat_map(|k| (0..k.items.len()).map(|i| k.cost(i))).fold(0.0, f64::max);
+        let max_item = max_item(&levels);
         PartitionedForm { kernels, head, layout, levels, direct_below, max_item }
     }
 
@@ -523,6 +523,11 @@ impl PartitionedForm {
     pub fn transform_steps(&self) -> Vec<Option<usize>> {
         self.levels.iter().map(|k| k.staged.as_ref().map(StagedRealFft::steps)).collect()
     }
+}
+
+/// The estimated cost of the largest item of any of `levels`.
+fn max_item(levels: &[Arc<LevelKernels>]) -> f64 {
+    levels.iter().flat_map(|k| (0..k.items.len()).map(|i| k.cost(i))).fold(0.0, f64::max)
 }
 
 /// The largest item the schedule cuts the transforms to, as a share of the

@@ -604,21 +604,19 @@ fn cheapest(
             tightest = Some(c);
         }
     }
-    let Some(least) = eligible
-        .iter()
-        .map(|c| (c.spiky(), c.mean_ns))
-        .min_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal))
+    let Some(least) =
+        eligible.iter().min_by(|a, b| a.spiky().cmp(&b.spiky()).then(a.mean_ns.total_cmp(&b.mean_ns)))
     else {
         return (None, tightest);
     };
+    let (spiky, mean) = (least.spiky(), least.mean_ns);
     let largest_block =
         |c: &Candidate| c.layout.as_ref().and_then(|l| l.levels().last()).map_or(0, |l| l.block);
-    let best =
-        eligible.into_iter().filter(|c| c.spiky() == least.0 && c.mean_ns <= TIE * least.1).min_by(|a, b| {
-            (largest_block(a), a.mean_ns)
-                .partial_cmp(&(largest_block(b), b.mean_ns))
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
+    let best = eligible
+        .iter()
+        .filter(|c| c.spiky() == spiky && c.mean_ns <= TIE * mean)
+        .min_by(|a, b| largest_block(a).cmp(&largest_block(b)).then(a.mean_ns.total_cmp(&b.mean_ns)))
+        .cloned();
     (best, tightest)
 }
 

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::arb_spec_sized;
+use common::{arb_spec_sized, fly};
 use convo_engine::{
     Engine, EngineSpec, EngineState, Form, InputHistory, Kernels, PairKernel, SplitForm, StrategyKind,
 };
@@ -23,17 +23,6 @@ fn convolution(old: &EngineSpec, new: &EngineSpec, s: usize, x: &[Vec<f64>]) -> 
                 }
             }
             z
-        })
-        .collect()
-}
-
-fn fly(engine: &mut Engine, x: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    x.iter()
-        .map(|f| {
-            let mut g = vec![0.0; engine.n_outputs()];
-            engine.respond(f, &mut g);
-            engine.advance();
-            g
         })
         .collect()
 }
@@ -488,21 +477,9 @@ proptest! {
         n in 2usize..6,
     ) {
         let forms = Form::for_configurations(&[a.clone(), b], StrategyKind::Split { n, head: n + 2 }).unwrap();
-        let t = s.saturating_sub(gap);
-        let mut engines = [Engine::from_form(forms[0].clone()), Engine::from_form(forms[0].clone())];
-        let mut states = [engines[0].zeroed_state(), engines[1].zeroed_state()];
-        for e in &mut engines {
-            fly(e, &x[..t]);
-            e.switch_form(&mut forms[1].clone()).unwrap();
-            fly(e, &x[t..s]);
-        }
-        engines[0].export_state(&mut states[0]).unwrap();
-        engines[1].export_state_deferred(&mut states[1]).unwrap();
-        states[1].complete_pending();
+        let (mut engines, states) = common::completing_and_deferred_exports(&forms, &x, s.saturating_sub(gap), s);
         prop_assert!(!states[1].has_pending());
-        for i in 0..a.n_outputs {
-            let (p, q) = (states[0].partial_answers.output(i), states[1].partial_answers.output(i));
-            let diff = p.iter().zip(q).fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+        for (i, diff) in common::partial_answer_differences(&states[0], &states[1], a.n_outputs).into_iter().enumerate() {
             prop_assert!(diff < ROUND, "output {i} differs by {diff}");
         }
         // Both engines fly on alike (each folds the cut pieces as its copy did).

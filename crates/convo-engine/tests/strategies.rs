@@ -7,7 +7,10 @@
 
 mod common;
 
-use common::{arb_inputs, arb_pair, arb_spec, fly, reference, reference_switched, rel_err};
+use common::{
+    arb_inputs, arb_pair, arb_spec, completing_and_deferred_exports, fly, partial_answer_differences,
+    reference, reference_switched, rel_err,
+};
 use convo_engine::{Engine, EngineSpec, EngineState, Form, InputHistory, Layout, PairKernel, StrategyKind};
 use proptest::prelude::*;
 
@@ -225,23 +228,11 @@ proptest! {
     ) {
         for kind in kinds() {
             let forms = Form::for_configurations(&[a.clone(), b.clone()], kind).unwrap();
-            let t = s.saturating_sub(gap);
             // Two engines through the same flight: a at first, b from cycle t on.
-            let mut engines = [Engine::from_form(forms[0].clone()), Engine::from_form(forms[0].clone())];
-            let mut states = [engines[0].zeroed_state(), engines[1].zeroed_state()];
-            for e in &mut engines {
-                fly(e, &x[..t]);
-                e.switch_form(&mut forms[1].clone()).unwrap();
-                fly(e, &x[t..s]);
-            }
-            engines[0].export_state(&mut states[0]).unwrap();
-            engines[1].export_state_deferred(&mut states[1]).unwrap();
-            states[1].complete_pending();
+            let (mut engines, states) = completing_and_deferred_exports(&forms, &x, s.saturating_sub(gap), s);
             prop_assert!(!states[1].has_pending());
             let scale = states[0].partial_answers.output(0).iter().fold(1.0f64, |m, v| m.max(v.abs()));
-            for i in 0..a.n_outputs {
-                let (p, q) = (states[0].partial_answers.output(i), states[1].partial_answers.output(i));
-                let diff = p.iter().zip(q).fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+            for (i, diff) in partial_answer_differences(&states[0], &states[1], a.n_outputs).into_iter().enumerate() {
                 prop_assert!(diff < 1e-12 * scale, "{kind:?}: output {i} differs by {diff}");
             }
             prop_assert_eq!(&states[0].integrators, &states[1].integrators);

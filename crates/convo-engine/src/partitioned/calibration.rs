@@ -151,13 +151,8 @@ impl ItemCosts {
     /// median time over estimate, else the level's median, else the
     /// flight's, all over their estimate-weighted mean.
     fn of(blocks: &[usize], samples: &[Samples]) -> ItemCosts {
-        let ratios = |v: &mut dyn Iterator<Item = &(f64, f64)>| -> Option<f64> {
-            let mut r: Vec<f64> = v.filter(|s| s.0 > 0.0).map(|s| s.1 / s.0).collect();
-            r.sort_by(f64::total_cmp);
-            (!r.is_empty()).then(|| r[r.len() / 2])
-        };
         let timed: usize = samples.iter().flatten().map(Vec::len).sum();
-        let all = ratios(&mut samples.iter().flatten().flatten());
+        let all = median_ratio(samples.iter().flatten().flatten());
         let Some(all) = all else {
             let levels = blocks.iter().map(|&b| (b, [1.0; KINDS])).collect();
             return ItemCosts { levels, timed, ns_per_unit: 0.0 };
@@ -165,8 +160,8 @@ impl ItemCosts {
         let r: Vec<[f64; KINDS]> = samples
             .iter()
             .map(|level| {
-                let own = ratios(&mut level.iter().flatten()).unwrap_or(all);
-                std::array::from_fn(|k| ratios(&mut level[k].iter()).unwrap_or(own))
+                let own = median_ratio(level.iter().flatten()).unwrap_or(all);
+                std::array::from_fn(|k| median_ratio(level[k].iter()).unwrap_or(own))
             })
             .collect();
         let (mut weighted, mut estimate) = (0.0, 0.0);
@@ -182,6 +177,14 @@ impl ItemCosts {
         let levels = blocks.iter().zip(r).map(|(&b, r)| (b, r.map(|r| bounded(r / mean)))).collect();
         ItemCosts { levels, timed, ns_per_unit: mean }
     }
+}
+
+/// The median of time over estimate of `samples` `(estimate, ns)` (those
+/// with an estimate), if any.
+fn median_ratio<'a>(samples: impl Iterator<Item = &'a (f64, f64)>) -> Option<f64> {
+    let mut r: Vec<f64> = samples.filter(|s| s.0 > 0.0).map(|s| s.1 / s.0).collect();
+    r.sort_by(f64::total_cmp);
+    r.get(r.len() / 2).copied()
 }
 
 /// The most a factor may differ from 1 either way: a timer's zero or an
@@ -216,11 +219,7 @@ impl PartitionedForm {
             .collect();
         // Per level and kind, the flight whose median is the least (another
         // process only ever adds time).
-        let median = |v: &[(f64, f64)]| {
-            let mut r: Vec<f64> = v.iter().filter(|s| s.0 > 0.0).map(|s| s.1 / s.0).collect();
-            r.sort_by(f64::total_cmp);
-            r.get(r.len() / 2).copied().unwrap_or(f64::INFINITY)
-        };
+        let median = |v: &[(f64, f64)]| median_ratio(v.iter()).unwrap_or(f64::INFINITY);
         let samples: Vec<Samples> = (0..blocks.len())
             .map(|l| {
                 std::array::from_fn(|k| {
@@ -272,8 +271,7 @@ impl PartitionedForm {
                 k.schedule(m, block, k.largest);
             }
         }
-        self.max_item =
-            self.levels.iter().flat_map(|k| (0..k.items.len()).map(|i| k.cost(i))).fold(0.0, f64::max);
+        self.max_item = super::max_item(&self.levels);
     }
 }
 

@@ -4,7 +4,7 @@
 
 pub mod zoh;
 
-use convo_engine::{Engine, EngineSpec, PairKernel};
+use convo_engine::{Engine, EngineSpec, EngineState, Form, PairKernel};
 use proptest::prelude::*;
 
 /// `G_{i,N}` for every cycle, straight from the definition: the stored-form
@@ -129,4 +129,37 @@ pub fn arb_pair(
             let n = (s + d).min(x.len() - 1);
             (a, b, x, s, n)
         })
+}
+
+/// Two engines flying `forms[0]` over `x[..t]`, switched `continue` to
+/// `forms[1]` and flown on to `s`: the first exported by `export_state`
+/// (its pending work completed at once), the second by
+/// `export_state_deferred` and then `complete_pending` (off the thread).
+pub fn completing_and_deferred_exports(
+    forms: &[Form],
+    x: &[Vec<f64>],
+    t: usize,
+    s: usize,
+) -> ([Engine; 2], [EngineState; 2]) {
+    let mut engines = [Engine::from_form(forms[0].clone()), Engine::from_form(forms[0].clone())];
+    let mut states = [engines[0].zeroed_state(), engines[1].zeroed_state()];
+    for e in &mut engines {
+        fly(e, &x[..t]);
+        e.switch_form(&mut forms[1].clone()).unwrap();
+        fly(e, &x[t..s]);
+    }
+    engines[0].export_state(&mut states[0]).unwrap();
+    engines[1].export_state_deferred(&mut states[1]).unwrap();
+    states[1].complete_pending();
+    (engines, states)
+}
+
+/// Per output, the largest difference between two states' partial answers.
+pub fn partial_answer_differences(a: &EngineState, b: &EngineState, outputs: usize) -> Vec<f64> {
+    (0..outputs)
+        .map(|i| {
+            let (p, q) = (a.partial_answers.output(i), b.partial_answers.output(i));
+            p.iter().zip(q).fold(0.0f64, |m, (u, v)| m.max((u - v).abs()))
+        })
+        .collect()
 }
